@@ -1,0 +1,63 @@
+#pragma once
+/// \file
+/// The controller interface used by the closed-loop simulator (style.md P3, P5).
+///
+/// A controller is a value type with explicit internal state `State`
+/// (`Eigen::Matrix<double, kNumStates, 1>`, possibly of size 0) and a measurement
+/// `PlantMeasurement` of the plant: coordinates q, velocities v and multipliers λ
+/// (the arm's contact force is measured, arm-on-wall.md §1; the other controllers ignore λ).
+///
+/// | member | when it runs | contract |
+/// |---|---|---|
+/// | `initial_state(t0, y)` | once, before the first sample | may latch values at t0 |
+/// | `compute(t, y, x)` | every sample (sampled) or every residual evaluation (continuous) | `noexcept`, no heap |
+/// | `advance_state(t, Ts, y, x)` | sampled mode, after the input of [t, t+Ts) is computed | `noexcept`, no heap; advances x to t+Ts with u held |
+/// | `state_derivative(t, y, x)` | continuous mode only (optional member) | `noexcept`, smooth in (y, x) |
+///
+/// A controller that has `state_derivative` and is smooth may run inside the DAE residual
+/// (continuous mode); its state is then integrated by IDA as extra differential unknowns.
+/// Non-smooth laws (sgn, terminal powers) must run sampled (dae-with-ida.md §5.3).
+
+#include <concepts>
+
+#include "daectl/core/status.hpp"
+#include "daectl/core/types.hpp"
+
+namespace daectl {
+
+/// What a controller measures of the plant at one instant.
+template <int N, int M>
+struct PlantMeasurement {
+  Vector<double, N> q = Vector<double, N>::Zero();       ///< coordinates [m or rad]
+  Vector<double, N> v = Vector<double, N>::Zero();       ///< velocities [m/s or rad/s]
+  Vector<double, M> lambda = Vector<double, M>::Zero();  ///< multipliers (model units)
+};
+
+/// Result of one controller evaluation: the input to hold and whether it is usable.
+template <int NU>
+struct ControlOutput {
+  Vector<double, NU> u = Vector<double, NU>::Zero();
+  ControlStatus status = ControlStatus::kOk;
+};
+
+// clang-format off
+template <class C, int N, int M, int NU>
+concept SampledController =
+    std::is_same_v<std::remove_cv_t<decltype(C::kNumStates)>, int> &&
+    std::same_as<typename C::State, Vector<double, C::kNumStates>> &&
+    requires(const C& c, double t, const PlantMeasurement<N, M>& y,
+             const typename C::State& x, typename C::State& x_mut) {
+      { c.initial_state(t, y) } -> std::same_as<typename C::State>;
+      { c.compute(t, y, x) } noexcept -> std::same_as<ControlOutput<NU>>;
+      { c.advance_state(t, t, y, x_mut) } noexcept;
+    };
+
+template <class C, int N, int M, int NU>
+concept ContinuousController =
+    SampledController<C, N, M, NU> &&
+    requires(const C& c, double t, const PlantMeasurement<N, M>& y, const typename C::State& x) {
+      { c.state_derivative(t, y, x) } noexcept -> std::same_as<typename C::State>;
+    };
+// clang-format on
+
+}  // namespace daectl

@@ -1,0 +1,277 @@
+#pragma once
+/// \file
+/// Closed-loop simulation of a constrained plant under a controller (style.md P4, P5;
+/// dae-with-ida.md §5).
+///
+/// Sampled mode (default): at every sample t_k = t0 + k·Ts the controller reads the plant
+/// state, computes u_k, advances its own discrete state, and u_k is held (zero-order hold)
+/// while IDA integrates exactly to t_{k+1} (`IDASetStopTime` before every solve).
+///
+/// Continuous mode: a smooth `ContinuousController` is evaluated inside the DAE residual and
+/// its internal state is integrated by IDA as extra differential unknowns. The loop still
+/// stops at every sample to hold the white-noise disturbance and to call the observer.
+///
+/// Restart policy at the samples: `kContinue` keeps the BDF history across the input jump;
+/// `kReinitialize` recomputes a consistent (y, ẏ) for the new input and restarts IDA at
+/// order 1 with the initial step h0 (dae-with-ida.md §5.2).
+///
+/// The observer is called once every `samples_per_output` samples (and at the final time)
+/// with a `LoopSample`; the input in a sample is the one held from that time to the next.
+/// Nothing here allocates per sample except the observer's own work.
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "daectl/core/constrained_model.hpp"
+#include "daectl/core/controller.hpp"
+#include "daectl/core/status.hpp"
+#include "daectl/core/types.hpp"
+#include "daectl/sim/consistent_ic.hpp"
+#include "daectl/sim/disturbance.hpp"
+#include "daectl/sim/ggl_system.hpp"
+#include "daectl/sim/ida_stepper.hpp"
+
+namespace daectl::sim {
+
+enum class ControllerMode { kSampled, kContinuous };
+enum class RestartPolicy { kContinue, kReinitialize };
+
+/// Raised when the closed loop cannot go on; `time()` is where it stopped.
+class SimulationError : public std::runtime_error {
+ public:
+  SimulationError(double t, const std::string& what) : std::runtime_error(what), time_(t) {}
+  [[nodiscard]] double time() const noexcept { return time_; }
+
+ private:
+  double time_;
+};
+
+struct LoopSettings {
+  double start_time = 0.0;
+  double duration = 1.0;        ///< [s]
+  double sample_period = 1e-3;  ///< Ts [s], controller and noise hold period
+  ControllerMode mode = ControllerMode::kSampled;
+  RestartPolicy restart = RestartPolicy::kContinue;
+  int samples_per_output = 1;   ///< observer every k samples
+  IdaSettings ida{};
+  GglTolerances tolerances{};
+
+  void validate() const {
+    auto bad = [](const char* field, double value, const char* why) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "LoopSettings." << field << " = " << value << ": " << why;
+      throw std::invalid_argument(os.str());
+    };
+    if (!std::isfinite(start_time)) bad("start_time", start_time, "must be finite");
+    if (!(sample_period > 0.0 && std::isfinite(sample_period))) bad("sample_period", sample_period, "must be positive and finite");
+    if (!(duration >= 0.0 && std::isfinite(duration))) bad("duration", duration, "must be non-negative and finite");
+    const double samples = duration / sample_period;
+    if (std::abs(samples - std::round(samples)) > 1e-9 * std::max(1.0, samples)) {
+      bad("duration", duration, "must be a whole number of sample periods");
+    }
+    if (samples_per_output < 1) bad("samples_per_output", samples_per_output, "must be at least 1");
+    ida.validate();
+  }
+  [[nodiscard]] long num_samples() const { return std::lround(duration / sample_period); }
+};
+
+/// Disturbances acting on the plant: a smooth part evaluated in the residual and white noise
+/// drawn once per sample and held.
+template <int N>
+struct Disturbances {
+  SinusoidalDisturbance<N> smooth{};
+  WhiteNoise<N> noise{};
+};
+
+/// What the observer sees at one output time.
+template <int N, int M, int NU, int NC>
+struct LoopSample {
+  long index = 0;  ///< sample number k
+  double t = 0.0;
+  Vector<double, N> q, v;
+  Vector<double, M> lambda;
+  Vector<double, NU> u;  ///< input held on [t, t + Ts)
+  Vector<double, N> disturbance;
+  Vector<double, NC> controller_state;
+  double constraint_residual = 0.0;           ///< ‖g(q)‖∞
+  double velocity_constraint_residual = 0.0;  ///< ‖G(q) v‖∞
+};
+
+struct LoopResult {
+  IdaStatistics ida{};
+  long samples = 0;
+  double wall_seconds = 0.0;  ///< controller + integrator, observer time excluded
+  double max_constraint_residual = 0.0;
+  double max_velocity_constraint_residual = 0.0;
+  [[nodiscard]] double microseconds_per_sample() const { return samples > 0 ? 1e6 * wall_seconds / samples : 0.0; }
+};
+
+namespace detail {
+
+template <class Stepper>
+[[noreturn]] void throw_integrator_failure(const Stepper& stepper, const typename Stepper::AdvanceResult& r, double t_from,
+                                           double t_to) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "IDA failed at t = " << r.time << " s while integrating [" << t_from << ", " << t_to
+     << "] s: " << stepper.failure_message(r);
+  const auto& sys = stepper.system();
+  if (sys.last_failure() == ResidualFailure::kControllerStatus) {
+    os << "; last residual failure at t = " << sys.last_failure_time() << " s: controller reports "
+       << to_string(sys.last_control_status());
+  } else if (sys.last_failure() == ResidualFailure::kNotFinite) {
+    os << "; last residual failure at t = " << sys.last_failure_time() << " s: non-finite residual or Jacobian";
+  }
+  throw SimulationError(r.time, os.str());
+}
+
+[[noreturn]] inline void throw_control_failure(double t, ControlStatus status) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "controller failed at t = " << t << " s: " << to_string(status);
+  throw SimulationError(t, os.str());
+}
+
+}  // namespace detail
+
+/// Simulates `plant` under `controller` from (q0, v0) (projected onto the constraints).
+/// Throws `SimulationError` naming the time and the reason if the controller or IDA fails.
+template <ConstrainedModel Model, class Controller, class Observer>
+LoopResult simulate(const Model& plant, const Controller& controller, const Vector<double, Model::kNumCoordinates>& q0,
+                    const Vector<double, Model::kNumCoordinates>& v0, Disturbances<Model::kNumCoordinates> disturbances,
+                    const LoopSettings& settings, Observer&& observer) {
+  constexpr int n = Model::kNumCoordinates;
+  constexpr int m = Model::kNumConstraints;
+  constexpr int nu = Model::kNumInputs;
+  constexpr int nc = Controller::kNumStates;
+  static_assert(SampledController<Controller, n, m, nu>, "the controller must satisfy daectl::SampledController");
+  settings.validate();
+  using Clock = std::chrono::steady_clock;
+  using Sample = LoopSample<n, m, nu, nc>;
+
+  const long num_samples = settings.num_samples();
+  const double ts = settings.sample_period;
+  const double t0 = settings.start_time;
+  auto sample_time = [&](long k) { return t0 + static_cast<double>(k) * ts; };
+  LoopResult result;
+  double observer_seconds = 0.0;
+  const Clock::time_point wall_start = Clock::now();
+
+  auto emit = [&](const auto& system, const auto& y, long k, const Vector<double, nu>& u, const Vector<double, nc>& xc) {
+    const Clock::time_point obs_start = Clock::now();
+    Sample s;
+    s.index = k;
+    s.t = sample_time(k);
+    s.q = y.template segment<n>(0);
+    s.v = y.template segment<n>(n);
+    s.lambda = y.template segment<m>(2 * n);
+    s.u = u;
+    s.disturbance = system.disturbance(s.t);
+    s.controller_state = xc;
+    s.constraint_residual = system.constraint_residual(y);
+    s.velocity_constraint_residual = system.velocity_constraint_residual(y);
+    observer(static_cast<const Sample&>(s));
+    observer_seconds += std::chrono::duration<double>(Clock::now() - obs_start).count();
+  };
+  auto track_residual = [&](const auto& system, const auto& y) {
+    result.max_constraint_residual = std::max(result.max_constraint_residual, system.constraint_residual(y));
+    result.max_velocity_constraint_residual =
+        std::max(result.max_velocity_constraint_residual, system.velocity_constraint_residual(y));
+  };
+  const bool has_noise = !disturbances.noise.is_zero();
+
+  if (settings.mode == ControllerMode::kSampled) {
+    using System = GglSystem<Model>;
+    System system(plant);
+    system.set_smooth_disturbance(disturbances.smooth);
+    typename System::StateVector y, yp;
+    const Vector<double, 0> no_state;
+    consistent_state(system, t0, q0, v0, no_state, y, yp);
+    Vector<double, nc> xc = controller.initial_state(t0, System::measurement(y));
+    IdaStepper<System> stepper(std::move(system), settings.ida);
+
+    for (long k = 0; k <= num_samples; ++k) {
+      const double tk = sample_time(k);
+      const Vector<double, n> q = (k == 0) ? y.template segment<n>(0).eval() : stepper.y().template segment<n>(0).eval();
+      const Vector<double, n> v = (k == 0) ? y.template segment<n>(n).eval() : stepper.y().template segment<n>(n).eval();
+      typename System::Measurement meas = (k == 0) ? System::measurement(y) : System::measurement(stepper.y());
+      const ControlOutput<nu> control = controller.compute(tk, meas, xc);
+      if (control.status != ControlStatus::kOk) detail::throw_control_failure(tk, control.status);
+      System& sys = stepper.system();
+      sys.set_held_input(control.u);
+      if (has_noise) sys.set_held_force(disturbances.noise.draw());
+      if (k == 0) {
+        consistent_state(sys, tk, q, v, no_state, y, yp);
+        stepper.initialize(tk, y, yp, sys.absolute_tolerances(settings.tolerances));
+      } else if (settings.restart == RestartPolicy::kReinitialize) {
+        consistent_state(sys, tk, q, v, no_state, y, yp);
+        if (stepper.reinitialize(tk, y, yp) != 0) throw SimulationError(tk, "IDAReInit failed at t = " + std::to_string(tk) + " s");
+      }
+      const auto& y_now = stepper.y();
+      track_residual(sys, y_now);
+      if (k % settings.samples_per_output == 0 || k == num_samples) emit(sys, y_now, k, control.u, xc);
+      if (k == num_samples) break;
+      const double t_next = sample_time(k + 1);
+      const auto r = stepper.advance_to(t_next);
+      if (!r.ok()) detail::throw_integrator_failure(stepper, r, tk, t_next);
+      controller.advance_state(tk, ts, meas, xc);
+      ++result.samples;
+    }
+    result.ida = stepper.statistics();
+  } else {
+    if constexpr (ContinuousController<Controller, n, m, nu>) {
+      using System = GglSystem<Model, Controller>;
+      System system(plant, controller);
+      system.set_smooth_disturbance(disturbances.smooth);
+      typename System::StateVector y, yp;
+      {
+        // Controller states start from its own initial_state at the projected plant state.
+        GglSystem<Model> probe(plant);
+        typename GglSystem<Model>::StateVector yq, ypq;
+        consistent_state(probe, t0, q0, v0, Vector<double, 0>{}, yq, ypq);
+        const Vector<double, nc> xc0 = controller.initial_state(t0, GglSystem<Model>::measurement(yq));
+        if (has_noise) system.set_held_force(disturbances.noise.draw());
+        consistent_state(system, t0, q0, v0, xc0, y, yp);
+      }
+      IdaStepper<System> stepper(std::move(system), settings.ida);
+      stepper.initialize(t0, y, yp, stepper.system().absolute_tolerances(settings.tolerances));
+      for (long k = 0; k <= num_samples; ++k) {
+        const double tk = sample_time(k);
+        System& sys = stepper.system();
+        if (k > 0 && has_noise) {
+          sys.set_held_force(disturbances.noise.draw());
+          if (settings.restart == RestartPolicy::kReinitialize) {
+            const Vector<double, n> q = stepper.y().template segment<n>(0);
+            const Vector<double, n> v = stepper.y().template segment<n>(n);
+            const Vector<double, nc> xc = stepper.y().template segment<nc>(System::kXc);
+            consistent_state(sys, tk, q, v, xc, y, yp);
+            if (stepper.reinitialize(tk, y, yp) != 0) throw SimulationError(tk, "IDAReInit failed at t = " + std::to_string(tk) + " s");
+          }
+        }
+        const auto& y_now = stepper.y();
+        const ControlOutput<nu> control = sys.input(tk, y_now);
+        if (control.status != ControlStatus::kOk) detail::throw_control_failure(tk, control.status);
+        track_residual(sys, y_now);
+        const Vector<double, nc> xc = y_now.template segment<nc>(System::kXc);
+        if (k % settings.samples_per_output == 0 || k == num_samples) emit(sys, y_now, k, control.u, xc);
+        if (k == num_samples) break;
+        const double t_next = sample_time(k + 1);
+        const auto r = stepper.advance_to(t_next);
+        if (!r.ok()) detail::throw_integrator_failure(stepper, r, tk, t_next);
+        ++result.samples;
+      }
+      result.ida = stepper.statistics();
+    } else {
+      throw std::invalid_argument("LoopSettings.mode = continuous: this controller has no state_derivative (it must run sampled)");
+    }
+  }
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count() - observer_seconds;
+  return result;
+}
+
+}  // namespace daectl::sim

@@ -1,0 +1,203 @@
+#pragma once
+/// \file
+/// Consistent initial values (y, ẏ) of a GGL system, computed by the library
+/// (dae-with-ida.md §4). IDACalcIC is not used: in GGL form its Newton matrix is singular.
+///
+/// 1. positions: the model's own projection, or Gauss–Newton Δq = −Gᵀ(GGᵀ)⁻¹ g(q);
+/// 2. velocities: the model's own projection, or v ← v − Gᵀ(GGᵀ)⁻¹ G v;
+/// 3. accelerations and multipliers from the KKT system
+///    [M Wᵀ; G 0] [a; λ] = [B u + d − h; −Ġ v];
+/// 4. y = [q; v; λ; μ = 0; x_c], ẏ = [v; a; 0; 0; f_c].
+///
+/// When a continuous controller's output depends on λ (the arm on the wall), step 3 is a
+/// fixed point λ = Λ(u(λ)); it is solved by Newton's method with a difference Jacobian.
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "daectl/core/constrained_model.hpp"
+#include "daectl/core/controller.hpp"
+#include "daectl/core/status.hpp"
+#include "daectl/core/types.hpp"
+
+namespace daectl::sim {
+
+/// Thrown when no consistent state exists (singular KKT matrix, projection diverged).
+class ConsistencyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+namespace detail {
+template <class Derived>
+std::string format_vector(const Eigen::MatrixBase<Derived>& x) {
+  std::ostringstream os;
+  os.precision(10);
+  os << "(";
+  for (Eigen::Index i = 0; i < x.size(); ++i) os << (i ? ", " : "") << x(i);
+  os << ")";
+  return os.str();
+}
+}  // namespace detail
+
+/// q projected onto g(q) = 0.
+template <ConstrainedModel Model>
+Vector<double, Model::kNumCoordinates> project_positions(const Model& model, const Vector<double, Model::kNumCoordinates>& q0) {
+  constexpr int n = Model::kNumCoordinates;
+  constexpr int m = Model::kNumConstraints;
+  if constexpr (m == 0) {
+    return q0;
+  } else if constexpr (HasPositionProjection<Model>) {
+    return model.project_positions(q0);
+  } else {
+    Vector<double, n> q = q0;
+    for (int iter = 0; iter < 50; ++iter) {
+      const Vector<double, m> g = model.constraints(q);
+      if (g.cwiseAbs().maxCoeff() <= 1e-14 * (1.0 + q.cwiseAbs().maxCoeff())) return q;
+      const Matrix<double, m, n> gq = model.constraint_jacobian(q);
+      const Matrix<double, m, m> ggt = gq * gq.transpose();
+      const Eigen::PartialPivLU<Matrix<double, m, m>> lu(ggt);
+      if (!(std::abs(lu.determinant()) > 0.0)) {
+        throw ConsistencyError("position projection: G Gᵀ is singular at q = " + detail::format_vector(q));
+      }
+      q -= gq.transpose() * lu.solve(g);
+    }
+    const Vector<double, m> g = model.constraints(q);
+    if (g.cwiseAbs().maxCoeff() <= 1e-10) return q;
+    throw ConsistencyError("position projection did not converge from q = " + detail::format_vector(q0) +
+                           " (residual " + std::to_string(g.cwiseAbs().maxCoeff()) + ")");
+  }
+}
+
+/// v projected onto G(q) v = 0.
+template <ConstrainedModel Model>
+Vector<double, Model::kNumCoordinates> project_velocities(const Model& model, const Vector<double, Model::kNumCoordinates>& q,
+                                                          const Vector<double, Model::kNumCoordinates>& v) {
+  constexpr int n = Model::kNumCoordinates;
+  constexpr int m = Model::kNumConstraints;
+  if constexpr (m == 0) {
+    return v;
+  } else if constexpr (HasVelocityProjection<Model>) {
+    return model.project_velocities(q, v);
+  } else {
+    const Matrix<double, m, n> gq = model.constraint_jacobian(q);
+    const Matrix<double, m, m> ggt = gq * gq.transpose();
+    const Eigen::PartialPivLU<Matrix<double, m, m>> lu(ggt);
+    if (!(std::abs(lu.determinant()) > 0.0)) {
+      throw ConsistencyError("velocity projection: G Gᵀ is singular at q = " + detail::format_vector(q));
+    }
+    return v - gq.transpose() * lu.solve(gq * v);
+  }
+}
+
+/// Accelerations and multipliers of the plant for a given generalized applied force
+/// f = B u + d (the KKT system of dae-with-ida.md §4 step 3).
+template <ConstrainedModel Model>
+struct AccelerationSolution {
+  Vector<double, Model::kNumCoordinates> acceleration;
+  Vector<double, Model::kNumConstraints> multipliers;
+  bool ok = false;  ///< false: the KKT matrix is singular (singular pose)
+};
+
+template <ConstrainedModel Model>
+AccelerationSolution<Model> solve_accelerations(const Model& model, const Vector<double, Model::kNumCoordinates>& q,
+                                                const Vector<double, Model::kNumCoordinates>& v,
+                                                const Vector<double, Model::kNumCoordinates>& applied_force) noexcept {
+  constexpr int n = Model::kNumCoordinates;
+  constexpr int m = Model::kNumConstraints;
+  constexpr int k = n + m;
+  Matrix<double, k, k> kkt = Matrix<double, k, k>::Zero();
+  Vector<double, k> rhs;
+  kkt.template topLeftCorner<n, n>() = model.mass_matrix(q);
+  rhs.template head<n>() = applied_force - model.bias_forces(q, v);
+  if constexpr (m > 0) {
+    kkt.template topRightCorner<n, m>() = constraint_force_matrix(model, q).transpose();
+    kkt.template bottomLeftCorner<m, n>() = model.constraint_jacobian(q);
+    rhs.template tail<m>() = -model.constraint_bias(q, v);
+  }
+  const Eigen::PartialPivLU<Matrix<double, k, k>> lu(kkt);
+  AccelerationSolution<Model> out;
+  const double min_pivot = lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+  const double scale = kkt.cwiseAbs().maxCoeff();
+  out.ok = min_pivot > 1e-13 * scale;
+  const Vector<double, k> x = lu.solve(rhs);
+  out.acceleration = x.template head<n>();
+  if constexpr (m > 0) out.multipliers = x.template tail<m>();
+  out.ok = out.ok && x.allFinite();
+  return out;
+}
+
+/// Consistent (y, ẏ) of `system` at time t from the given (possibly inconsistent) q, v and
+/// controller state x_c. Positions and velocities are projected first; the held input and
+/// the disturbance stored in the system are used (or the continuous controller).
+template <class System>
+void consistent_state(const System& system, double t, const Vector<double, System::n>& q_in,
+                      const Vector<double, System::n>& v_in, const Vector<double, System::nc>& xc,
+                      typename System::StateVector& y, typename System::StateVector& yp) {
+  constexpr int n = System::n;
+  constexpr int m = System::m;
+  constexpr int nc = System::nc;
+  const auto& model = system.model();
+  const Vector<double, n> q = project_positions(model, q_in);
+  const Vector<double, n> v = project_velocities(model, q, v_in);
+  y.setZero();
+  yp.setZero();
+  y.template segment<n>(System::kQ) = q;
+  y.template segment<n>(System::kV) = v;
+  if constexpr (nc > 0) y.template segment<nc>(System::kXc) = xc;
+
+  const Matrix<double, n, System::nu> input_map = model.input_matrix(q);
+  const Vector<double, n> d = system.disturbance(t);
+  auto accelerations_for = [&](const typename System::StateVector& y_try) {
+    const ControlOutput<System::nu> control = system.input(t, y_try);
+    if (control.status != ControlStatus::kOk) {
+      throw ConsistencyError("consistent initial state at t = " + std::to_string(t) +
+                             " s: controller reports " + std::string(to_string(control.status)));
+    }
+    const Vector<double, n> f = input_map * control.u + d;
+    AccelerationSolution<typename System::Model> sol = solve_accelerations(model, q, v, f);
+    if (!sol.ok) {
+      throw ConsistencyError("consistent initial state at t = " + std::to_string(t) +
+                             " s: the KKT matrix [M Wᵀ; G 0] is singular at q = " + detail::format_vector(q));
+    }
+    return sol;
+  };
+
+  AccelerationSolution<typename System::Model> sol = accelerations_for(y);
+  if constexpr (System::kContinuousControl && m > 0) {
+    // λ = Λ(u(λ)): Newton on R(λ) = Λ(u(λ)) − λ with a central-difference Jacobian.
+    Vector<double, m> lambda = sol.multipliers;
+    for (int iter = 0; iter < 30; ++iter) {
+      y.template segment<m>(System::kLambda) = lambda;
+      sol = accelerations_for(y);
+      const Vector<double, m> res = sol.multipliers - lambda;
+      if (res.cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + lambda.cwiseAbs().maxCoeff())) break;
+      Matrix<double, m, m> jac;
+      typename System::StateVector yh = y;
+      for (int j = 0; j < m; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::abs(lambda(j)));
+        yh.template segment<m>(System::kLambda) = lambda;
+        yh(System::kLambda + j) += h;
+        const Vector<double, m> rp = accelerations_for(yh).multipliers - yh.template segment<m>(System::kLambda);
+        yh(System::kLambda + j) -= 2.0 * h;
+        const Vector<double, m> rm = accelerations_for(yh).multipliers - yh.template segment<m>(System::kLambda);
+        jac.col(j) = (rp - rm) / (2.0 * h);
+      }
+      lambda -= Eigen::PartialPivLU<Matrix<double, m, m>>(jac).solve(res);
+      if (iter == 29) throw ConsistencyError("consistent initial state at t = " + std::to_string(t) + " s: the multiplier/control loop did not converge");
+    }
+  }
+  if constexpr (m > 0) y.template segment<m>(System::kLambda) = sol.multipliers;
+  yp.template segment<n>(System::kQ) = v;
+  yp.template segment<n>(System::kV) = sol.acceleration;
+  if constexpr (nc > 0) {
+    yp.template segment<nc>(System::kXc) = system.controller().state_derivative(t, System::measurement(y), xc);
+  }
+}
+
+}  // namespace daectl::sim

@@ -1,0 +1,419 @@
+#pragma once
+/// \file
+/// RAII adapter around SUNDIALS IDA for a fixed-size DAE system (style.md P6).
+///
+/// This is the only header of daectl that includes SUNDIALS. It owns the context, the
+/// vectors, the matrix, the linear solver and the integrator memory, and it never lets a
+/// C++ exception cross a SUNDIALS frame (dae-with-ida.md §8).
+///
+/// A `DaeSystem` (see the concept below) supplies the residual F(t, y, ẏ) and the iteration
+/// matrix ∂F/∂y + c_j ∂F/∂ẏ, the differential/algebraic mask and nothing else. The GGL
+/// form of a constrained model is one such system (ggl_system.hpp).
+///
+/// Linear solvers:
+/// - `LinearSolverKind::kEigenDense` (default): a custom `SUNLinearSolver` that factorizes
+///   the N x N iteration matrix with Eigen's fixed-size partial-pivoting LU. It is several
+///   times cheaper than SUNDIALS' generic dense LU for N ≲ 30 (benchmarks/).
+/// - `LinearSolverKind::kSundialsDense`: SUNDIALS' own `SUNLinSol_Dense`, kept for
+///   comparison.
+///
+/// After `initialize()` and the first `advance_to`, `advance_to` performs no heap allocation
+/// (tests/alloc).
+
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_linearsolver.h>
+#include <sundials/sundials_types.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <cmath>
+#include <concepts>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+#include "daectl/core/types.hpp"
+
+namespace daectl::sim {
+
+static_assert(std::is_same_v<sunrealtype, double>, "daectl needs SUNDIALS built with double precision");
+
+/// A fixed-size DAE F(t, y, ẏ) = 0 with a user-supplied iteration matrix.
+///
+/// `residual` and `jacobian` return 0 on success, > 0 for a recoverable failure (IDA retries
+/// with a smaller step) and < 0 for an unrecoverable one; they should not throw (the
+/// trampolines turn an escaping exception into -1 all the same).
+template <class S>
+concept DaeSystem = requires(S& s, const S& cs, double t, double cj,
+                             const Eigen::Ref<const Vector<double, S::kSize>>& y,
+                             Eigen::Ref<Vector<double, S::kSize>> r,
+                             Eigen::Ref<Matrix<double, S::kSize, S::kSize>> jac) {
+  { S::kSize } -> std::convertible_to<int>;
+  { s.residual(t, y, y, r) } -> std::same_as<int>;
+  { s.jacobian(t, cj, y, y, jac) } -> std::same_as<int>;
+  { cs.differential_mask() } -> std::convertible_to<Vector<double, S::kSize>>;
+};
+
+enum class LinearSolverKind { kEigenDense, kSundialsDense };
+
+/// Integrator settings; tolerances per component come with `initialize`.
+struct IdaSettings {
+  double relative_tolerance = 1e-8;
+  double initial_step = 1e-5;  ///< h0 [s]: always set explicitly (dae-with-ida.md §3.3)
+  long max_steps_per_call = 10000;
+  int max_order = 5;
+  bool suppress_algebraic_error_test = true;
+  LinearSolverKind linear_solver = LinearSolverKind::kEigenDense;
+
+  void validate() const {
+    auto bad = [](const char* field, double value, const char* why) {
+      throw std::invalid_argument(std::string("IdaSettings.") + field + " = " + std::to_string(value) + ": " + why);
+    };
+    if (!(relative_tolerance > 0.0 && relative_tolerance < 1.0)) bad("relative_tolerance", relative_tolerance, "must be in (0, 1)");
+    if (!(initial_step > 0.0 && std::isfinite(initial_step))) bad("initial_step", initial_step, "must be positive and finite");
+    if (!(max_steps_per_call > 0)) bad("max_steps_per_call", static_cast<double>(max_steps_per_call), "must be positive");
+    if (!(max_order >= 1 && max_order <= 5)) bad("max_order", max_order, "must be in 1..5");
+  }
+};
+
+/// Counters of one integration (cumulative since construction, across re-initializations).
+struct IdaStatistics {
+  long steps = 0;
+  long residual_evaluations = 0;
+  long jacobian_evaluations = 0;
+  long linear_solver_setups = 0;
+  long nonlinear_iterations = 0;
+  long error_test_failures = 0;
+  long nonlinear_convergence_failures = 0;
+  long reinitializations = 0;
+  double last_step = 0.0;
+  int last_order = 0;
+};
+
+/// Name of an IDA return flag, e.g. "IDA_CONV_FAIL".
+inline std::string ida_flag_name(int flag) {
+  char* name = IDAGetReturnFlagName(flag);
+  std::string out = name ? name : "IDA_UNKNOWN";
+  std::free(name);
+  return out;
+}
+
+namespace detail {
+
+/// Deleters for the SUNDIALS handles owned by the stepper.
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const noexcept { SUNContext_Free(&ctx); }
+};
+struct VectorDeleter {
+  void operator()(N_Vector v) const noexcept { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(SUNMatrix a) const noexcept { SUNMatDestroy(a); }
+};
+struct LinearSolverDeleter {
+  void operator()(SUNLinearSolver ls) const noexcept { SUNLinSolFree(ls); }
+};
+struct IdaMemDeleter {
+  void operator()(void* mem) const noexcept { IDAFree(&mem); }
+};
+
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
+using LinearSolverPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinearSolverDeleter>;
+using IdaMemPtr = std::unique_ptr<void, IdaMemDeleter>;
+
+inline ContextPtr make_context() {
+  SUNContext ctx = nullptr;
+#if SUNDIALS_VERSION_MAJOR >= 7
+  const int flag = SUNContext_Create(SUN_COMM_NULL, &ctx);
+#else
+  const int flag = SUNContext_Create(nullptr, &ctx);
+#endif
+  if (flag != 0 || ctx == nullptr) throw std::runtime_error("SUNContext_Create failed");
+  return ContextPtr(ctx);
+}
+
+/// Custom SUNLinearSolver: fixed-size Eigen partial-pivoting LU of the dense iteration
+/// matrix that IDA assembles through the user Jacobian. Allocation-free after creation.
+template <int N>
+struct EigenDenseLu {
+  using MatrixN = Matrix<double, N, N>;
+  Eigen::PartialPivLU<MatrixN> lu;
+  long last_flag = 0;
+
+  static EigenDenseLu* content(SUNLinearSolver s) { return static_cast<EigenDenseLu*>(s->content); }
+
+  static SUNLinearSolver_Type get_type(SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; }
+  static SUNLinearSolver_ID get_id(SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; }
+  static int initialize(SUNLinearSolver) { return 0; }
+  static int setup(SUNLinearSolver s, SUNMatrix a) {
+    EigenDenseLu* c = content(s);
+    c->lu.compute(Eigen::Map<const MatrixN>(SUNDenseMatrix_Data(a)));
+    // Partial pivoting leaves an exact zero on U's diagonal only for a singular matrix.
+    const double min_pivot = c->lu.matrixLU().diagonal().cwiseAbs().minCoeff();
+    if (!(min_pivot > 0.0) || !std::isfinite(min_pivot)) {
+      c->last_flag = 1;
+      return SUNLS_LUFACT_FAIL;  // positive: recoverable, IDA retries
+    }
+    c->last_flag = 0;
+    return 0;
+  }
+  static int solve(SUNLinearSolver s, SUNMatrix, N_Vector x, N_Vector b, double) {
+    EigenDenseLu* c = content(s);
+    Eigen::Map<Vector<double, N>> xm(N_VGetArrayPointer(x));
+    const Eigen::Map<const Vector<double, N>> bm(N_VGetArrayPointer(b));
+    xm = c->lu.solve(bm);
+    return 0;
+  }
+  static sunindextype last_flag_of(SUNLinearSolver s) { return content(s)->last_flag; }
+  static int free_solver(SUNLinearSolver s) {
+    if (s == nullptr) return 0;
+    delete content(s);
+    s->content = nullptr;
+    SUNLinSolFreeEmpty(s);
+    return 0;
+  }
+
+  static SUNLinearSolver create(SUNContext ctx) {
+    SUNLinearSolver s = SUNLinSolNewEmpty(ctx);
+    if (s == nullptr) throw std::runtime_error("SUNLinSolNewEmpty failed");
+    s->ops->gettype = &get_type;
+    s->ops->getid = &get_id;
+    s->ops->initialize = &initialize;
+    s->ops->setup = &setup;
+    s->ops->solve = &solve;
+    s->ops->lastflag = &last_flag_of;
+    s->ops->free = &free_solver;
+    s->content = new EigenDenseLu();
+    return s;
+  }
+};
+
+}  // namespace detail
+
+/// Owns one IDA integrator for a DAE system `S` held by value.
+template <DaeSystem S>
+class IdaStepper {
+ public:
+  static constexpr int kSize = S::kSize;
+  using StateVector = Vector<double, kSize>;
+
+  /// Result of one `advance_to`: the IDA flag and the time reached.
+  struct AdvanceResult {
+    int flag = 0;
+    double time = 0.0;
+    [[nodiscard]] bool ok() const noexcept { return flag >= 0; }
+  };
+
+  explicit IdaStepper(S system, IdaSettings settings = {}) : impl_(std::make_unique<Impl>(std::move(system))) {
+    settings.validate();
+    impl_->settings = settings;
+    impl_->ctx = detail::make_context();
+    SUNContext ctx = impl_->ctx.get();
+    impl_->y.reset(N_VNew_Serial(kSize, ctx));
+    impl_->yp.reset(N_VNew_Serial(kSize, ctx));
+    impl_->atol.reset(N_VNew_Serial(kSize, ctx));
+    impl_->id.reset(N_VNew_Serial(kSize, ctx));
+    if (!impl_->y || !impl_->yp || !impl_->atol || !impl_->id) throw std::runtime_error("N_VNew_Serial failed");
+    impl_->jac_matrix.reset(SUNDenseMatrix(kSize, kSize, ctx));
+    if (!impl_->jac_matrix) throw std::runtime_error("SUNDenseMatrix failed");
+    if (settings.linear_solver == LinearSolverKind::kEigenDense) {
+      impl_->linear_solver.reset(detail::EigenDenseLu<kSize>::create(ctx));
+    } else {
+      impl_->linear_solver.reset(SUNLinSol_Dense(impl_->y.get(), impl_->jac_matrix.get(), ctx));
+    }
+    if (!impl_->linear_solver) throw std::runtime_error("creating the linear solver failed");
+    impl_->mem.reset(IDACreate(ctx));
+    if (!impl_->mem) throw std::runtime_error("IDACreate failed");
+  }
+
+  IdaStepper(const IdaStepper&) = delete;
+  IdaStepper& operator=(const IdaStepper&) = delete;
+  IdaStepper(IdaStepper&&) noexcept = default;
+  IdaStepper& operator=(IdaStepper&&) noexcept = default;
+  ~IdaStepper() = default;
+
+  /// The DAE system; change its inputs only between `advance_to` calls.
+  S& system() noexcept { return impl_->system; }
+  const S& system() const noexcept { return impl_->system; }
+
+  /// Start integrating at t0 from a consistent (y0, ẏ0) with absolute tolerances `atol`.
+  void initialize(double t0, const StateVector& y0, const StateVector& yp0, const StateVector& atol) {
+    if (!(atol.array() > 0.0).all() || !atol.allFinite()) throw std::invalid_argument("IdaStepper: every absolute tolerance must be positive and finite");
+    void* mem = impl_->mem.get();
+    map(impl_->y) = y0;
+    map(impl_->yp) = yp0;
+    map(impl_->atol) = atol;
+    map(impl_->id) = impl_->system.differential_mask();
+    if (!initialized_) {
+      check(IDAInit(mem, &Impl::residual_trampoline, t0, impl_->y.get(), impl_->yp.get()), "IDAInit");
+      check(IDASetUserData(mem, impl_.get()), "IDASetUserData");
+      check(IDASetErrHandlerFn(mem, &Impl::error_handler, impl_.get()), "IDASetErrHandlerFn");
+      check(IDASVtolerances(mem, impl_->settings.relative_tolerance, impl_->atol.get()), "IDASVtolerances");
+      check(IDASetLinearSolver(mem, impl_->linear_solver.get(), impl_->jac_matrix.get()), "IDASetLinearSolver");
+      check(IDASetJacFn(mem, &Impl::jacobian_trampoline), "IDASetJacFn");
+      check(IDASetId(mem, impl_->id.get()), "IDASetId");
+      check(IDASetSuppressAlg(mem, impl_->settings.suppress_algebraic_error_test ? SUNTRUE : SUNFALSE), "IDASetSuppressAlg");
+      check(IDASetMaxNumSteps(mem, impl_->settings.max_steps_per_call), "IDASetMaxNumSteps");
+      check(IDASetMaxOrd(mem, impl_->settings.max_order), "IDASetMaxOrd");
+      initialized_ = true;
+    } else {
+      accumulate_statistics();
+      check(IDAReInit(mem, t0, impl_->y.get(), impl_->yp.get()), "IDAReInit");
+      check(IDASVtolerances(mem, impl_->settings.relative_tolerance, impl_->atol.get()), "IDASVtolerances");
+      ++reinitializations_;
+    }
+    check(IDASetInitStep(mem, impl_->settings.initial_step), "IDASetInitStep");
+    time_ = t0;
+  }
+
+  /// Restart the BDF history at t from a consistent (y, ẏ) (keeps the tolerances).
+  /// Allocation-free.
+  int reinitialize(double t, const StateVector& y, const StateVector& yp) noexcept {
+    void* mem = impl_->mem.get();
+    map(impl_->y) = y;
+    map(impl_->yp) = yp;
+    accumulate_statistics();
+    int flag = IDAReInit(mem, t, impl_->y.get(), impl_->yp.get());
+    if (flag == 0) flag = IDASetInitStep(mem, impl_->settings.initial_step);
+    if (flag == 0) {
+      time_ = t;
+      ++reinitializations_;
+    }
+    return flag;
+  }
+
+  /// Integrate to exactly t_stop (IDASetStopTime before the solve: the residual is never
+  /// evaluated beyond t_stop, dae-with-ida.md §5.1). Never throws; on failure `ok()` is
+  /// false and `failure_message()` explains.
+  AdvanceResult advance_to(double t_stop) noexcept {
+    void* mem = impl_->mem.get();
+    AdvanceResult result;
+    result.flag = IDASetStopTime(mem, t_stop);
+    if (result.flag == 0) {
+      double t_reached = time_;
+      result.flag = IDASolve(mem, t_stop, &t_reached, impl_->y.get(), impl_->yp.get(), IDA_NORMAL);
+      time_ = t_reached;
+    }
+    result.time = time_;
+    return result;
+  }
+
+  /// Human-readable reason of the last failure: the flag name, IDA's message and any error
+  /// stored by the system's callbacks.
+  [[nodiscard]] std::string failure_message(const AdvanceResult& r) const {
+    std::string msg = ida_flag_name(r.flag) + " (" + std::to_string(r.flag) + ")";
+    if (!impl_->last_ida_message.empty()) msg += ": " + impl_->last_ida_message;
+    return msg;
+  }
+
+  [[nodiscard]] double time() const noexcept { return time_; }
+  [[nodiscard]] Eigen::Map<const StateVector> y() const noexcept { return Eigen::Map<const StateVector>(N_VGetArrayPointer(impl_->y.get())); }
+  [[nodiscard]] Eigen::Map<const StateVector> yp() const noexcept { return Eigen::Map<const StateVector>(N_VGetArrayPointer(impl_->yp.get())); }
+
+  [[nodiscard]] IdaStatistics statistics() const noexcept {
+    IdaStatistics s = raw_statistics();
+    s.steps += base_.steps;
+    s.residual_evaluations += base_.residual_evaluations;
+    s.jacobian_evaluations += base_.jacobian_evaluations;
+    s.linear_solver_setups += base_.linear_solver_setups;
+    s.nonlinear_iterations += base_.nonlinear_iterations;
+    s.error_test_failures += base_.error_test_failures;
+    s.nonlinear_convergence_failures += base_.nonlinear_convergence_failures;
+    s.reinitializations = reinitializations_;
+    return s;
+  }
+
+  /// Writes IDA's own statistics (IDAPrintAllStats) in CSV format.
+  void print_statistics_csv(FILE* out) const { IDAPrintAllStats(impl_->mem.get(), out, SUN_OUTPUTFORMAT_CSV); }
+
+ private:
+  struct Impl {
+    explicit Impl(S s) : system(std::move(s)) {}
+    S system;
+    IdaSettings settings;
+    detail::ContextPtr ctx;
+    detail::VectorPtr y, yp, atol, id;
+    detail::MatrixPtr jac_matrix;
+    detail::LinearSolverPtr linear_solver;
+    detail::IdaMemPtr mem;
+    std::string last_ida_message;
+
+    static int residual_trampoline(double t, N_Vector y, N_Vector yp, N_Vector r, void* user_data) {
+      try {
+        Impl* self = static_cast<Impl*>(user_data);
+        return self->system.residual(t, Eigen::Map<const StateVector>(N_VGetArrayPointer(y)),
+                                     Eigen::Map<const StateVector>(N_VGetArrayPointer(yp)),
+                                     Eigen::Map<StateVector>(N_VGetArrayPointer(r)));
+      } catch (...) {
+        return -1;
+      }
+    }
+    static int jacobian_trampoline(double t, double cj, N_Vector y, N_Vector yp, N_Vector, SUNMatrix jac, void* user_data,
+                                   N_Vector, N_Vector, N_Vector) {
+      try {
+        Impl* self = static_cast<Impl*>(user_data);
+        return self->system.jacobian(t, cj, Eigen::Map<const StateVector>(N_VGetArrayPointer(y)),
+                                     Eigen::Map<const StateVector>(N_VGetArrayPointer(yp)),
+                                     Eigen::Map<Matrix<double, kSize, kSize>>(SUNDenseMatrix_Data(jac)));
+      } catch (...) {
+        return -1;
+      }
+    }
+    static void error_handler(int, const char* module, const char* function, char* msg, void* user_data) {
+      try {
+        Impl* self = static_cast<Impl*>(user_data);
+        self->last_ida_message = std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
+      } catch (...) {
+      }
+    }
+  };
+
+  /// IDA's counters since the last (re)initialization; IDAReInit resets them.
+  [[nodiscard]] IdaStatistics raw_statistics() const noexcept {
+    IdaStatistics s;
+    if (!initialized_) return s;
+    void* mem = impl_->mem.get();
+    IDAGetNumSteps(mem, &s.steps);
+    IDAGetNumResEvals(mem, &s.residual_evaluations);
+    IDAGetNumJacEvals(mem, &s.jacobian_evaluations);
+    IDAGetNumLinSolvSetups(mem, &s.linear_solver_setups);
+    IDAGetNumNonlinSolvIters(mem, &s.nonlinear_iterations);
+    IDAGetNumErrTestFails(mem, &s.error_test_failures);
+    IDAGetNumNonlinSolvConvFails(mem, &s.nonlinear_convergence_failures);
+    IDAGetLastStep(mem, &s.last_step);
+    IDAGetLastOrder(mem, &s.last_order);
+    return s;
+  }
+  void accumulate_statistics() noexcept {
+    const IdaStatistics s = raw_statistics();
+    base_.steps += s.steps;
+    base_.residual_evaluations += s.residual_evaluations;
+    base_.jacobian_evaluations += s.jacobian_evaluations;
+    base_.linear_solver_setups += s.linear_solver_setups;
+    base_.nonlinear_iterations += s.nonlinear_iterations;
+    base_.error_test_failures += s.error_test_failures;
+    base_.nonlinear_convergence_failures += s.nonlinear_convergence_failures;
+  }
+
+  static Eigen::Map<StateVector> map(const detail::VectorPtr& v) noexcept { return Eigen::Map<StateVector>(N_VGetArrayPointer(v.get())); }
+  static void check(int flag, const char* what) {
+    if (flag < 0) throw std::runtime_error(std::string(what) + " failed: " + ida_flag_name(flag));
+  }
+
+  std::unique_ptr<Impl> impl_;
+  bool initialized_ = false;
+  double time_ = 0.0;
+  long reinitializations_ = 0;
+  IdaStatistics base_{};
+};
+
+}  // namespace daectl::sim
