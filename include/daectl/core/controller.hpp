@@ -13,6 +13,10 @@
 /// | `compute(t, y, x)` | every sample (sampled) or every residual evaluation (continuous) | `noexcept`, no heap |
 /// | `advance_state(t, Ts, y, x)` | sampled mode, after the input of [t, t+Ts) is computed | `noexcept`, no heap; advances x to t+Ts with u held |
 /// | `state_derivative(t, y, x)` | continuous mode only (optional member) | `noexcept`, smooth in (y, x) |
+/// | `describe_failure(t, y, x)` | optional; after a failed `compute` | returns a std::string for the error message |
+///
+/// When `compute` fails it returns a non-kOk status (and u = 0); the simulator does not hold
+/// the previous input but stops with a `SimulationError` naming the time and the reason.
 ///
 /// A controller that has `state_derivative` and is smooth may run inside the DAE residual
 /// (continuous mode); its state is then integrated by IDA as extra differential unknowns.

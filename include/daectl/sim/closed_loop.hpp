@@ -13,7 +13,9 @@
 ///
 /// Restart policy at the samples: `kContinue` keeps the BDF history across the input jump;
 /// `kReinitialize` recomputes a consistent (y, ẏ) for the new input and restarts IDA at
-/// order 1 with the initial step h0 (dae-with-ida.md §5.2).
+/// order 1 with the initial step h0 (dae-with-ida.md §5.2); `kShiftHistory` solves the KKT
+/// system for the jump [Δa; Δλ] caused by the change of the applied force and shifts IDA's
+/// history by it, so BDF keeps its order and step (docs/ida-sampled-loops.md).
 ///
 /// The observer is called once every `samples_per_output` samples (and at the final time)
 /// with a `LoopSample`; the input in a sample is the one held from that time to the next.
@@ -38,7 +40,12 @@
 namespace daectl::sim {
 
 enum class ControllerMode { kSampled, kContinuous };
-enum class RestartPolicy { kContinue, kReinitialize };
+/// What the integrator does at a sample, where the held input (and noise) jumps.
+enum class RestartPolicy {
+  kContinue,      ///< keep the BDF history as it is (IDA sees an unannounced discontinuity)
+  kReinitialize,  ///< consistent (y, ẏ) for the new input, IDAReInit: order 1, step h0
+  kShiftHistory,  ///< shift the BDF history by the jump's effect (IdaStepper::shift_history)
+};
 
 /// Raised when the closed loop cannot go on; `time()` is where it stopped.
 class SimulationError : public std::runtime_error {
@@ -130,10 +137,17 @@ template <class Stepper>
   throw SimulationError(r.time, os.str());
 }
 
-[[noreturn]] inline void throw_control_failure(double t, ControlStatus status) {
+/// Throws the SimulationError for a failed `compute`; a controller with the optional member
+/// `describe_failure(t, y, x) -> std::string` adds the details (e.g. the unreachable pose).
+template <class Controller, class Measurement, class State>
+[[noreturn]] void throw_control_failure(const Controller& controller, double t, ControlStatus status,
+                                        const Measurement& y, const State& x) {
   std::ostringstream os;
   os.precision(10);
   os << "controller failed at t = " << t << " s: " << to_string(status);
+  if constexpr (requires { { controller.describe_failure(t, y, x) } -> std::convertible_to<std::string>; }) {
+    os << ": " << controller.describe_failure(t, y, x);
+  }
   throw SimulationError(t, os.str());
 }
 
@@ -201,10 +215,27 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
       const Vector<double, n> v = (k == 0) ? y.template segment<n>(n).eval() : stepper.y().template segment<n>(n).eval();
       typename System::Measurement meas = (k == 0) ? System::measurement(y) : System::measurement(stepper.y());
       const ControlOutput<nu> control = controller.compute(tk, meas, xc);
-      if (control.status != ControlStatus::kOk) detail::throw_control_failure(tk, control.status);
+      if (control.status != ControlStatus::kOk) detail::throw_control_failure(controller, tk, control.status, meas, xc);
       System& sys = stepper.system();
+      const Vector<double, nu> u_before = sys.held_input();
+      const Vector<double, n> d_before = sys.held_force();
       sys.set_held_input(control.u);
       if (has_noise) sys.set_held_force(disturbances.noise.draw());
+      if (k > 0 && settings.restart == RestartPolicy::kShiftHistory) {
+        const Vector<double, n> delta_force =
+            plant.input_matrix(q) * (control.u - u_before) + (sys.held_force() - d_before);
+        const AccelerationSolution<Model> jump = acceleration_response(plant, q, delta_force);
+        if (!jump.ok) throw SimulationError(tk, "input jump at t = " + std::to_string(tk) + " s: singular KKT matrix");
+        typename System::StateVector value_jump = System::StateVector::Zero();
+        typename System::StateVector first_jump = System::StateVector::Zero();
+        typename System::StateVector second_jump = System::StateVector::Zero();
+        if constexpr (m > 0) value_jump.template segment<m>(System::kLambda) = jump.multipliers;
+        first_jump.template segment<n>(System::kV) = jump.acceleration;
+        second_jump.template segment<n>(System::kQ) = jump.acceleration;
+        if (stepper.shift_history(value_jump, first_jump, second_jump) != 0) {
+          throw SimulationError(tk, "shifting the IDA history failed at t = " + std::to_string(tk) + " s");
+        }
+      }
       if (k == 0) {
         consistent_state(sys, tk, q, v, no_state, y, yp);
         stepper.initialize(tk, y, yp, sys.absolute_tolerances(settings.tolerances));
@@ -255,9 +286,11 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
         }
         const auto& y_now = stepper.y();
         const ControlOutput<nu> control = sys.input(tk, y_now);
-        if (control.status != ControlStatus::kOk) detail::throw_control_failure(tk, control.status);
-        track_residual(sys, y_now);
         const Vector<double, nc> xc = y_now.template segment<nc>(System::kXc);
+        if (control.status != ControlStatus::kOk) {
+          detail::throw_control_failure(controller, tk, control.status, System::measurement(y_now), xc);
+        }
+        track_residual(sys, y_now);
         if (k % settings.samples_per_output == 0 || k == num_samples) emit(sys, y_now, k, control.u, xc);
         if (k == num_samples) break;
         const double t_next = sample_time(k + 1);

@@ -132,6 +132,32 @@ AccelerationSolution<Model> solve_accelerations(const Model& model, const Vector
   return out;
 }
 
+/// Response of the accelerations and multipliers to a change Δf of the applied generalized
+/// force at fixed (q, v): [M Wᵀ; G 0] [Δa; Δλ] = [Δf; 0] (the KKT system is linear in its
+/// right-hand side). Used to shift the integrator's history across an input jump.
+template <ConstrainedModel Model>
+AccelerationSolution<Model> acceleration_response(const Model& model, const Vector<double, Model::kNumCoordinates>& q,
+                                                  const Vector<double, Model::kNumCoordinates>& delta_force) noexcept {
+  constexpr int n = Model::kNumCoordinates;
+  constexpr int m = Model::kNumConstraints;
+  constexpr int k = n + m;
+  Matrix<double, k, k> kkt = Matrix<double, k, k>::Zero();
+  Vector<double, k> rhs = Vector<double, k>::Zero();
+  kkt.template topLeftCorner<n, n>() = model.mass_matrix(q);
+  rhs.template head<n>() = delta_force;
+  if constexpr (m > 0) {
+    kkt.template topRightCorner<n, m>() = constraint_force_matrix(model, q).transpose();
+    kkt.template bottomLeftCorner<m, n>() = model.constraint_jacobian(q);
+  }
+  const Eigen::PartialPivLU<Matrix<double, k, k>> lu(kkt);
+  const Vector<double, k> x = lu.solve(rhs);
+  AccelerationSolution<Model> out;
+  out.acceleration = x.template head<n>();
+  if constexpr (m > 0) out.multipliers = x.template tail<m>();
+  out.ok = x.allFinite();
+  return out;
+}
+
 /// Consistent (y, ẏ) of `system` at time t from the given (possibly inconsistent) q, v and
 /// controller state x_c. Positions and velocities are projected first; the held input and
 /// the disturbance stored in the system are used (or the continuous controller).

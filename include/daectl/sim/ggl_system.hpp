@@ -21,9 +21,19 @@
 /// `SinusoidalDisturbance`.
 ///
 /// Iteration matrix J = ∂F/∂y + c_j ∂F/∂ẏ (dae-with-ida.md §2.2, §6):
-/// - plant part: one forward pass of Eigen AutoDiff with a fixed-size derivative vector of
-///   length N (seed y_j with e_j and ẏ_j with c_j e_j) over the model cast to the AutoDiff
-///   scalar; no heap. A model without `cast<T>()` gets central differences of the residual.
+/// - plant part, in blocks (columns q, v, λ, μ):
+///
+///   | row | q | v | λ | μ |
+///   |---|---|---|---|---|
+///   | r_q | c_j I + ∂(Gᵀμ)/∂q | −I | 0 | Gᵀ |
+///   | r_v | ∂(M v̇ + h − B u + Wᵀλ)/∂q | c_j M + ∂h/∂v | Wᵀ | 0 |
+///   | r_g | G | 0 | 0 | 0 |
+///   | r_gv | ∂(G v)/∂q | G | 0 | 0 |
+///
+///   The linear blocks are filled in closed form; the ∂/∂q column and ∂h/∂v come from two
+///   forward passes of Eigen AutoDiff with a fixed-size derivative vector of length n over the
+///   model cast to that scalar (no heap). A model without `cast<T>()` gets central
+///   differences of the whole residual instead.
 /// - continuous-controller part: the controller is double-only (style.md P2), so ∂u/∂y and
 ///   ∂f_c/∂y come from central differences of the controller; this is exact enough for the
 ///   Newton iteration, which only needs an approximate matrix.
@@ -81,7 +91,8 @@ class GglSystem {
   using Coordinates = Vector<double, n>;
   using Input = Vector<double, nu>;
   using Measurement = PlantMeasurement<n, m>;
-  using AutoDiff = Eigen::AutoDiffScalar<Vector<double, kSize>>;
+  /// AutoDiff scalar over the n coordinates: the only nonlinear dependence of the residual.
+  using AutoDiff = Eigen::AutoDiffScalar<Vector<double, n>>;
 
   static_assert(std::is_same_v<typename Model::Scalar, double>, "the simulated plant is a double model");
   static_assert(!kContinuousControl || ContinuousController<Controller, n, m, nu>,
@@ -98,6 +109,7 @@ class GglSystem {
   void set_smooth_disturbance(const SinusoidalDisturbance<n>& d) noexcept { smooth_ = d; }
 
   [[nodiscard]] const Input& held_input() const noexcept { return held_input_; }
+  [[nodiscard]] const Coordinates& held_force() const noexcept { return held_force_; }
   [[nodiscard]] const Model& model() const noexcept { return model_; }
   [[nodiscard]] const Controller& controller() const noexcept { return controller_; }
 
@@ -174,14 +186,7 @@ class GglSystem {
       if (control.status != ControlStatus::kOk) return fail(t, ResidualFailure::kControllerStatus, control.status);
       const Coordinates d = disturbance(t);
       if constexpr (kUseAutoDiff) {
-        Vector<AutoDiff, kSize> y_ad, yp_ad, r_ad;
-        for (int j = 0; j < kSize; ++j) {
-          y_ad(j) = AutoDiff(y(j), kSize, j);
-          yp_ad(j).value() = yp(j);
-          yp_ad(j).derivatives() = Vector<double, kSize>::Unit(j) * cj;
-        }
-        plant_residual<AutoDiff>(*ad_model_, y_ad, yp_ad, control.u, d, r_ad);
-        for (int i = 0; i < kSize; ++i) jac.row(i) = r_ad(i).derivatives().transpose();
+        structured_plant_jacobian(cj, y, yp, control.u, jac);
       } else {
         finite_difference_plant_jacobian(cj, y, yp, control.u, d, jac);
       }
@@ -251,6 +256,66 @@ class GglSystem {
     r.template segment<n>(kQ) = rq;
     r.template segment<n>(kV) = rv;
     if constexpr (nc > 0) r.template segment<nc>(kXc).setZero();
+  }
+
+  void structured_plant_jacobian(double cj, const Eigen::Ref<const StateVector>& y, const Eigen::Ref<const StateVector>& yp,
+                                 const Input& u, Eigen::Ref<JacobianMatrix> jac) const {
+    using AD = AutoDiff;
+    const AdModel& adm = *ad_model_;
+    const Coordinates q = y.template segment<n>(kQ);
+    const Coordinates v = y.template segment<n>(kV);
+    const Coordinates vdot = yp.template segment<n>(kV);
+    Vector<AD, n> q_ad, v_ad;
+    for (int j = 0; j < n; ++j) {
+      q_ad(j) = AD(q(j), n, j);
+      v_ad(j) = AD(v(j), Vector<double, n>::Zero());
+    }
+    // ∂/∂q of everything in r_v (and of Gᵀμ, G v) in one pass.
+    const Matrix<AD, n, n> mass_ad = adm.mass_matrix(q_ad);
+    Vector<AD, n> rv_ad = mass_ad * vdot.template cast<AD>() + adm.bias_forces(q_ad, v_ad);
+    if constexpr (nu > 0) rv_ad -= adm.input_matrix(q_ad) * u.template cast<AD>();
+    jac.setZero();
+    for (int i = 0; i < n; ++i) jac.template block<1, n>(kV + i, kQ) = rv_ad(i).derivatives().transpose();
+    Matrix<double, n, n> mass;
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j < n; ++j) mass(i, j) = mass_ad(i, j).value();
+    }
+    jac.template block<n, n>(kQ, kQ).diagonal().setConstant(cj);
+    jac.template block<n, n>(kQ, kV) = -Matrix<double, n, n>::Identity();
+    jac.template block<n, n>(kV, kV) = cj * mass;
+    // ∂h/∂v in a second pass over v.
+    Vector<AD, n> q_const, v_seed;
+    for (int j = 0; j < n; ++j) {
+      q_const(j) = AD(q(j), Vector<double, n>::Zero());
+      v_seed(j) = AD(v(j), n, j);
+    }
+    const Vector<AD, n> h_v = adm.bias_forces(q_const, v_seed);
+    for (int i = 0; i < n; ++i) jac.template block<1, n>(kV + i, kV) += h_v(i).derivatives().transpose();
+    if constexpr (m > 0) {
+      const Vector<double, m> lambda = y.template segment<m>(kLambda);
+      const Vector<double, m> mu = y.template segment<m>(kMu);
+      const Matrix<AD, m, n> g_ad = adm.constraint_jacobian(q_ad);
+      const Matrix<AD, m, n> w_ad = constraint_force_matrix(adm, q_ad);
+      const Vector<AD, n> gt_mu = g_ad.transpose() * mu.template cast<AD>();
+      const Vector<AD, n> wt_lambda = w_ad.transpose() * lambda.template cast<AD>();
+      const Vector<AD, m> g_v = g_ad * v.template cast<AD>();
+      Matrix<double, m, n> g, w;
+      for (int i = 0; i < m; ++i) {
+        for (int j = 0; j < n; ++j) {
+          g(i, j) = g_ad(i, j).value();
+          w(i, j) = w_ad(i, j).value();
+        }
+      }
+      for (int i = 0; i < n; ++i) {
+        jac.template block<1, n>(kQ + i, kQ) += gt_mu(i).derivatives().transpose();
+        jac.template block<1, n>(kV + i, kQ) += wt_lambda(i).derivatives().transpose();
+      }
+      for (int i = 0; i < m; ++i) jac.template block<1, n>(kMu + i, kQ) = g_v(i).derivatives().transpose();
+      jac.template block<n, m>(kQ, kMu) = g.transpose();
+      jac.template block<n, m>(kV, kLambda) = w.transpose();
+      jac.template block<m, n>(kLambda, kQ) = g;
+      jac.template block<m, n>(kMu, kV) = g;
+    }
   }
 
   void finite_difference_plant_jacobian(double cj, const Eigen::Ref<const StateVector>& y,

@@ -21,6 +21,7 @@
 /// (tests/alloc).
 
 #include <ida/ida.h>
+#include <ida/ida_impl.h>  // IDAMem: BDF history, for shift_history (SUNDIALS 6.x layout)
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
@@ -289,6 +290,34 @@ class IdaStepper {
       ++reinitializations_;
     }
     return flag;
+  }
+
+  /// Shifts IDA's BDF history so that it describes a solution that differs from the current
+  /// one by δ(τ) = value_jump + first_jump·τ + second_jump·τ²/2, τ = t − t_n, at the current
+  /// time t_n (after `advance_to` returned there).
+  ///
+  /// Use: a held input changes at t_n, so v̇ jumps by Δa while q and v are continuous. The
+  /// post-jump solution, extended backward, is the old history plus Δa τ²/2 in q and Δa τ in
+  /// v (to second order), and algebraic unknowns (λ) jump by a constant. Rewriting IDA's
+  /// modified divided differences φ_j accordingly (j ≤ 2) lets BDF continue at its current
+  /// order and step instead of restarting at order 1 (`reinitialize`) or rejecting steps
+  /// on a discontinuity it cannot see (plain continuation); see docs/ida-sampled-loops.md.
+  ///
+  /// With ψ_1 = t_n − t_{n−1}, ψ_2 = t_n − t_{n−2} and φ_j = ψ_1⋯ψ_j · y[t_n, …, t_{n−j}]:
+  /// φ_0 += c0, φ_1 += c1 ψ_1 − c2 ψ_1², φ_2 += c2 ψ_1 ψ_2 (for δ = c0 + c1 τ + c2 τ²).
+  /// Returns 0, or −1 if there is no history yet (before the first step). Allocation-free.
+  int shift_history(const StateVector& value_jump, const StateVector& first_jump, const StateVector& second_jump) noexcept {
+    static_assert(SUNDIALS_VERSION_MAJOR == 6, "shift_history reads IDA's internal memory layout of SUNDIALS 6.x");
+    IDAMem ida = static_cast<IDAMem>(impl_->mem.get());
+    if (ida == nullptr || ida->ida_nst == 0) return -1;
+    const int order = ida->ida_kk;
+    const double psi1 = ida->ida_psi[0];
+    const double psi2 = ida->ida_psi[1];
+    Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[0])) += value_jump;
+    const StateVector c2 = 0.5 * second_jump;
+    if (order >= 1) Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[1])) += psi1 * first_jump - (psi1 * psi1) * c2;
+    if (order >= 2) Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[2])) += (psi1 * psi2) * c2;
+    return 0;
   }
 
   /// Integrate to exactly t_stop (IDASetStopTime before the solve: the residual is never
