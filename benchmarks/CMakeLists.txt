@@ -1,0 +1,22 @@
+# Every benchmarks/*.cpp becomes an executable of the same name (build/benchmarks/<name>), linking
+# daectl::sim and Google Benchmark (libbenchmark-dev). Each file provides its own BENCHMARK_MAIN().
+# Skipped with a message when Google Benchmark is not installed.
+file(GLOB DAECTL_BENCHMARK_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(SORT DAECTL_BENCHMARK_SOURCES)
+if(NOT DAECTL_BENCHMARK_SOURCES)
+  return()
+endif()
+
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "daectl: Google Benchmark not found (apt-get install libbenchmark-dev); "
+                 "benchmarks are not built")
+  return()
+endif()
+
+foreach(_src IN LISTS DAECTL_BENCHMARK_SOURCES)
+  get_filename_component(_name "${_src}" NAME_WE)
+  add_executable(${_name} "${_src}")
+  target_link_libraries(${_name} PRIVATE daectl::sim benchmark::benchmark daectl_warnings)
+  target_compile_definitions(${_name} PRIVATE DAECTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

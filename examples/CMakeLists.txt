@@ -1,0 +1,14 @@
+# Every examples/*.cpp becomes an executable of the same name (build/examples/<name>), linking
+# daectl::sim. Examples write CSV (see scripts/plot.py for the recognised schemas).
+# Shared example code lives in headers under examples/common/ and is included as
+# "common/<name>.hpp" (examples/ is on the include path); only top-level .cpp files become
+# executables.
+file(GLOB DAECTL_EXAMPLE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(SORT DAECTL_EXAMPLE_SOURCES)
+foreach(_src IN LISTS DAECTL_EXAMPLE_SOURCES)
+  get_filename_component(_name "${_src}" NAME_WE)
+  add_executable(${_name} "${_src}")
+  target_link_libraries(${_name} PRIVATE daectl::sim daectl_warnings)
+  target_include_directories(${_name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(${_name} PRIVATE DAECTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

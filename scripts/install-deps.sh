@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages daectl needs, and only those that are missing.
+#
+#   scripts/install-deps.sh          build + test dependencies
+#   scripts/install-deps.sh --plot   also python3, python3-matplotlib, python3-numpy
+#
+# Uses apt-get directly as root, through sudo otherwise. Set DAECTL_SKIP_DEPS=1 to skip.
+set -euo pipefail
+
+usage() {
+  echo "usage: $0 [--plot]" >&2
+}
+
+want_plot=0
+for arg in "$@"; do
+  case "$arg" in
+    --plot) want_plot=1 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "install-deps: unknown argument '$arg'" >&2; usage; exit 2 ;;
+  esac
+done
+
+if [[ "${DAECTL_SKIP_DEPS:-0}" == "1" ]]; then
+  echo "install-deps: DAECTL_SKIP_DEPS=1, not checking packages"
+  exit 0
+fi
+
+packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev)
+if [[ $want_plot -eq 1 ]]; then
+  packages+=(python3 python3-matplotlib python3-numpy)
+fi
+
+if ! command -v dpkg-query >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then
+  echo "install-deps: dpkg-query/apt-get not found: this is not a Debian-based system." >&2
+  echo "install-deps: make sure the equivalents of these are installed: ${packages[*]}" >&2
+  echo "install-deps: continuing; CMake will report anything that is missing." >&2
+  exit 0
+fi
+
+missing=()
+for pkg in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Status}' "$pkg" 2>/dev/null || true)
+  if [[ "$status" != "installed" ]]; then
+    missing+=("$pkg")
+  fi
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all required packages are installed"
+  exit 0
+fi
+
+echo "install-deps: missing packages: ${missing[*]}"
+
+if [[ $(id -u) -eq 0 ]]; then
+  as_root=()
+elif command -v sudo >/dev/null 2>&1; then
+  as_root=(sudo)
+else
+  echo "install-deps: not running as root and sudo is not available." >&2
+  echo "install-deps: install them as root with:" >&2
+  echo "  apt-get update && apt-get install -y --no-install-recommends ${missing[*]}" >&2
+  exit 1
+fi
+
+"${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get update
+"${as_root[@]}" env DEBIAN_FRONTEND=noninteractive \
+  apt-get install -y --no-install-recommends "${missing[@]}"
+echo "install-deps: installed ${missing[*]}"

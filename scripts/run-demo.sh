@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Builds the Delta-robot comparison example, runs it and plots its CSV output.
+#   CSV: out/*.csv    PNG: out/*.png
+# Environment: BUILD_DIR (default build), OUT_DIR (default out), JOBS (default $(nproc)),
+# DAECTL_SKIP_DEPS=1.
+set -euo pipefail
+
+repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$repo_root"
+
+build_dir=${BUILD_DIR:-build}
+out_dir=${OUT_DIR:-out}
+jobs=${JOBS:-$(nproc)}
+demo=delta_compare
+
+die() { echo "run-demo: $*" >&2; exit 1; }
+
+bash scripts/install-deps.sh --plot
+
+if [[ ! -f "examples/$demo.cpp" ]]; then
+  die "examples/$demo.cpp does not exist, so there is no '$demo' example to run"
+fi
+
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build_dir" -j "$jobs" --target "$demo"
+
+exe="$build_dir/examples/$demo"
+[[ -x "$exe" ]] || die "$exe was not produced by the build"
+
+# Pick an interpreter that can import matplotlib and numpy (pyenv shims often cannot).
+python=""
+for candidate in python3 /usr/bin/python3; do
+  if command -v "$candidate" >/dev/null 2>&1 &&
+     "$candidate" -c 'import matplotlib, numpy' >/dev/null 2>&1; then
+    python=$candidate
+    break
+  fi
+done
+if [[ -z "$python" ]]; then
+  die "no python3 with matplotlib and numpy found (tried python3 on PATH and /usr/bin/python3);" \
+      "install them with: apt-get install python3-matplotlib python3-numpy"
+fi
+
+mkdir -p "$out_dir"
+"$exe" --out "$out_dir"
+
+shopt -s nullglob
+csvs=("$out_dir"/*.csv)
+shopt -u nullglob
+[[ ${#csvs[@]} -gt 0 ]] || die "$exe wrote no CSV files into $out_dir/"
+
+"$python" scripts/plot.py "${csvs[@]}" --out "$out_dir"
+
+shopt -s nullglob
+pngs=("$out_dir"/*.png)
+shopt -u nullglob
+out_abs=$(cd "$out_dir" && pwd)
+echo
+echo "run-demo: CSV written to $out_abs/: ${csvs[*]##*/}"
+echo "run-demo: PNG written to $out_abs/: ${pngs[*]##*/}"
