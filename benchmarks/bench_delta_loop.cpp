@@ -1,5 +1,6 @@
 // Cost and accuracy of the sampled closed loop: the 10 s figure-eight under backstepping at
 // 1 kHz (zero-order hold), for several integrator settings. Counters:
+//   (each configuration once; noise: the same seeded white-noise torque in run and reference)
 //   us_per_sample   wall time of controller + IDA per control sample [µs]
 //   steps_per_sample IDA steps per sample
 //   max_err_rad     max over all samples of ‖θ − θ_ref‖∞ against a reference solution of the
@@ -30,7 +31,7 @@ struct Run {
   daectl::sim::LoopResult result;
 };
 
-Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::sim::LinearSolverKind solver) {
+Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::sim::LinearSolverKind solver, double noise) {
   const DeltaRobotd model;
   const Reference reference(model, daectl::trajectories::FigureEight{});
   const Controller controller(model, reference);
@@ -50,17 +51,21 @@ Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::
   // (dae-with-ida.md §3.2), and below ~1e-8 N it asks for forces beyond round-off.
   s.tolerances.multiplier = std::max(100 * rtol, 1e-7);
   s.tolerances.correction = std::max(100 * rtol, 1e-7);
+  daectl::sim::Disturbances<6> disturbances;
+  if (noise > 0) disturbances.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), 1);
   Run run;
   run.theta.reserve(static_cast<std::size_t>(kDuration / s.sample_period) + 1);
-  run.result = daectl::sim::simulate(model, controller, s0, Vector<double, 6>::Zero(), {}, s,
+  run.result = daectl::sim::simulate(model, controller, s0, Vector<double, 6>::Zero(), disturbances, s,
                                      [&](const auto& sample) { run.theta.push_back(sample.q.template head<3>()); });
   return run;
 }
 
-const Run& reference_run() {
-  static const Run run = simulate(1e-11, daectl::sim::RestartPolicy::kReinitialize, 1e-6,
-                                  daectl::sim::LinearSolverKind::kEigenDense);
-  return run;
+const Run& reference_run(bool noise) {
+  static const Run quiet = simulate(1e-11, daectl::sim::RestartPolicy::kReinitialize, 1e-6,
+                                    daectl::sim::LinearSolverKind::kEigenDense, 0.0);
+  static const Run noisy = simulate(1e-11, daectl::sim::RestartPolicy::kReinitialize, 1e-6,
+                                    daectl::sim::LinearSolverKind::kEigenDense, 0.5);
+  return noise ? noisy : quiet;
 }
 
 void BM_DeltaFigureEightLoop(benchmark::State& state) {
@@ -70,9 +75,10 @@ void BM_DeltaFigureEightLoop(benchmark::State& state) {
                                             : daectl::sim::RestartPolicy::kShiftHistory;
   const double h0 = std::pow(10.0, -static_cast<double>(state.range(2)));
   const auto solver = state.range(3) == 0 ? daectl::sim::LinearSolverKind::kEigenDense : daectl::sim::LinearSolverKind::kSundialsDense;
-  const Run& ref = reference_run();
+  const double noise = state.range(4) == 0 ? 0.0 : 0.5;
+  const Run& ref = reference_run(noise > 0);
   Run run;
-  for (auto _ : state) run = simulate(rtol, policy, h0, solver);
+  for (auto _ : state) run = simulate(rtol, policy, h0, solver, noise);
   double max_err = 0.0;
   for (std::size_t k = 0; k < run.theta.size() && k < ref.theta.size(); ++k) {
     max_err = std::max(max_err, (run.theta[k] - ref.theta[k]).cwiseAbs().maxCoeff());
@@ -85,20 +91,24 @@ void BM_DeltaFigureEightLoop(benchmark::State& state) {
   state.counters["max_err_rad"] = max_err;
   state.counters["max_residual_m"] = run.result.max_constraint_residual;
 }
-// Args: -log10(rtol), policy (0 continue, 1 reinit), -log10(h0), solver (0 Eigen, 1 SUNDIALS)
+// Args: -log10(rtol), policy (0 continue, 1 reinit, 2 shift history), -log10(h0),
+//       linear solver (0 Eigen LU, 1 SUNDIALS dense), white noise (0 none, 1 sigma = 0.5 N m)
 BENCHMARK(BM_DeltaFigureEightLoop)
-    ->ArgNames({"rtol_exp", "reinit", "h0_exp", "sundials_lu"})
-    ->Args({6, 0, 5, 0})
-    ->Args({8, 0, 5, 0})
-    ->Args({10, 0, 5, 0})
-    ->Args({6, 1, 4, 0})
-    ->Args({8, 1, 4, 0})
-    ->Args({8, 1, 5, 0})
-    ->Args({10, 1, 5, 0})
-    ->Args({8, 0, 5, 1})
-    ->Args({6, 2, 5, 0})
-    ->Args({8, 2, 5, 0})
-    ->Args({10, 2, 5, 0})
+    ->ArgNames({"rtol_exp", "policy", "h0_exp", "sundials_lu", "noise"})
+    ->Args({6, 0, 5, 0, 0})
+    ->Args({8, 0, 5, 0, 0})
+    ->Args({10, 0, 5, 0, 0})
+    ->Args({6, 1, 4, 0, 0})
+    ->Args({8, 1, 4, 0, 0})
+    ->Args({8, 1, 5, 0, 0})
+    ->Args({10, 1, 5, 0, 0})
+    ->Args({8, 0, 5, 1, 0})
+    ->Args({6, 2, 5, 0, 0})
+    ->Args({8, 2, 5, 0, 0})
+    ->Args({10, 2, 5, 0, 0})
+    ->Args({8, 0, 5, 0, 1})
+    ->Args({8, 1, 5, 0, 1})
+    ->Args({8, 2, 5, 0, 1})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
 

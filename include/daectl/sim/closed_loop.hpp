@@ -222,17 +222,32 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
       sys.set_held_input(control.u);
       if (has_noise) sys.set_held_force(disturbances.noise.draw());
       if (k > 0 && settings.restart == RestartPolicy::kShiftHistory) {
-        const Vector<double, n> delta_force =
-            plant.input_matrix(q) * (control.u - u_before) + (sys.held_force() - d_before);
-        const AccelerationSolution<Model> jump = acceleration_response(plant, q, delta_force);
+        const Vector<double, n> v_now = stepper.y().template segment<n>(n);
+        const Vector<double, nu> u_after = control.u;
+        const Vector<double, n> d_after = sys.held_force();
+        auto force_before = [&](const Vector<double, n>& qq, double tt) {
+          return (plant.input_matrix(qq) * u_before + d_before + disturbances.smooth(tt)).eval();
+        };
+        auto force_after = [&](const Vector<double, n>& qq, double tt) {
+          return (plant.input_matrix(qq) * u_after + d_after + disturbances.smooth(tt)).eval();
+        };
+        const InputJump<Model> jump = input_jump(plant, tk, q, v_now, force_before, force_after);
         if (!jump.ok) throw SimulationError(tk, "input jump at t = " + std::to_string(tk) + " s: singular KKT matrix");
-        typename System::StateVector value_jump = System::StateVector::Zero();
-        typename System::StateVector first_jump = System::StateVector::Zero();
-        typename System::StateVector second_jump = System::StateVector::Zero();
-        if constexpr (m > 0) value_jump.template segment<m>(System::kLambda) = jump.multipliers;
-        first_jump.template segment<n>(System::kV) = jump.acceleration;
-        second_jump.template segment<n>(System::kQ) = jump.acceleration;
-        if (stepper.shift_history(value_jump, first_jump, second_jump) != 0) {
+        // δq = Δa τ²/2 + Δȧ τ³/6, δv = Δa τ + Δȧ τ²/2, δλ = Δλ + Δλ̇ τ.
+        typename System::StateVector c0, c1, c2, c3;
+        c0.setZero();
+        c1.setZero();
+        c2.setZero();
+        c3.setZero();
+        c2.template segment<n>(System::kQ) = 0.5 * jump.acceleration;
+        c3.template segment<n>(System::kQ) = jump.acceleration_rate / 6.0;
+        c1.template segment<n>(System::kV) = jump.acceleration;
+        c2.template segment<n>(System::kV) = 0.5 * jump.acceleration_rate;
+        if constexpr (m > 0) {
+          c0.template segment<m>(System::kLambda) = jump.multipliers;
+          c1.template segment<m>(System::kLambda) = jump.multiplier_rate;
+        }
+        if (stepper.shift_history(c0, c1, c2, c3) != 0) {
           throw SimulationError(tk, "shifting the IDA history failed at t = " + std::to_string(tk) + " s");
         }
       }

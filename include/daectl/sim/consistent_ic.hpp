@@ -132,29 +132,73 @@ AccelerationSolution<Model> solve_accelerations(const Model& model, const Vector
   return out;
 }
 
-/// Response of the accelerations and multipliers to a change Δf of the applied generalized
-/// force at fixed (q, v): [M Wᵀ; G 0] [Δa; Δλ] = [Δf; 0] (the KKT system is linear in its
-/// right-hand side). Used to shift the integrator's history across an input jump.
+/// Jump of the accelerations, multipliers and their first time derivatives when the applied
+/// generalized force changes at (q, v) from f_old(q, t) to f_new(q, t). Used to shift the
+/// integrator's history across a sampled input jump (IdaStepper::shift_history).
+///
+/// Values: [M Wᵀ; G 0] [a; λ] = [f − h(q, v); −Ġ v] for both forces with one LU. Rates: the
+/// same at (q + ε v, v + ε a) and t + ε, each with its own a, by a forward difference in
+/// time (ε = 1e-6 s); the KKT matrix depends on q only, so it is shared again.
 template <ConstrainedModel Model>
-AccelerationSolution<Model> acceleration_response(const Model& model, const Vector<double, Model::kNumCoordinates>& q,
-                                                  const Vector<double, Model::kNumCoordinates>& delta_force) noexcept {
+struct InputJump {
+  Vector<double, Model::kNumCoordinates> acceleration;       ///< Δa = Δv̇
+  Vector<double, Model::kNumCoordinates> acceleration_rate;  ///< Δȧ
+  Vector<double, Model::kNumConstraints> multipliers;        ///< Δλ
+  Vector<double, Model::kNumConstraints> multiplier_rate;    ///< Δλ̇
+  bool ok = false;
+};
+
+namespace detail {
+template <ConstrainedModel Model>
+struct KktFactor {
+  static constexpr int n = Model::kNumCoordinates, m = Model::kNumConstraints, k = n + m;
+  Eigen::PartialPivLU<Matrix<double, k, k>> lu;
+  bool ok = false;
+  KktFactor(const Model& model, const Vector<double, n>& q) {
+    Matrix<double, k, k> kkt = Matrix<double, k, k>::Zero();
+    kkt.template topLeftCorner<n, n>() = model.mass_matrix(q);
+    if constexpr (m > 0) {
+      kkt.template topRightCorner<n, m>() = constraint_force_matrix(model, q).transpose();
+      kkt.template bottomLeftCorner<m, n>() = model.constraint_jacobian(q);
+    }
+    lu.compute(kkt);
+    ok = lu.matrixLU().diagonal().cwiseAbs().minCoeff() > 1e-13 * kkt.cwiseAbs().maxCoeff();
+  }
+  /// [a; λ] for applied force f at (q, v) with this factor's q.
+  Vector<double, k> solve(const Model& model, const Vector<double, n>& q, const Vector<double, n>& v,
+                          const Vector<double, n>& f) const {
+    Vector<double, k> rhs;
+    rhs.template head<n>() = f - model.bias_forces(q, v);
+    if constexpr (m > 0) rhs.template tail<m>() = -model.constraint_bias(q, v);
+    return lu.solve(rhs);
+  }
+};
+}  // namespace detail
+
+template <ConstrainedModel Model, class ForceOld, class ForceNew>
+InputJump<Model> input_jump(const Model& model, double t, const Vector<double, Model::kNumCoordinates>& q,
+                            const Vector<double, Model::kNumCoordinates>& v, ForceOld&& force_old, ForceNew&& force_new) {
   constexpr int n = Model::kNumCoordinates;
   constexpr int m = Model::kNumConstraints;
-  constexpr int k = n + m;
-  Matrix<double, k, k> kkt = Matrix<double, k, k>::Zero();
-  Vector<double, k> rhs = Vector<double, k>::Zero();
-  kkt.template topLeftCorner<n, n>() = model.mass_matrix(q);
-  rhs.template head<n>() = delta_force;
+  constexpr double eps = 1e-6;
+  InputJump<Model> out;
+  const detail::KktFactor<Model> k0(model, q);
+  const Vector<double, n + m> x_old = k0.solve(model, q, v, force_old(q, t));
+  const Vector<double, n + m> x_new = k0.solve(model, q, v, force_new(q, t));
+  const Vector<double, n> q_eps = q + eps * v;
+  const detail::KktFactor<Model> k1(model, q_eps);
+  const Vector<double, n> a_old = x_old.template head<n>(), a_new = x_new.template head<n>();
+  const Vector<double, n + m> x_old_eps = k1.solve(model, q_eps, v + eps * a_old, force_old(q_eps, t + eps));
+  const Vector<double, n + m> x_new_eps = k1.solve(model, q_eps, v + eps * a_new, force_new(q_eps, t + eps));
+  const Vector<double, n + m> jump = x_new - x_old;
+  const Vector<double, n + m> jump_rate = ((x_new_eps - x_new) - (x_old_eps - x_old)) / eps;
+  out.acceleration = jump.template head<n>();
+  out.acceleration_rate = jump_rate.template head<n>();
   if constexpr (m > 0) {
-    kkt.template topRightCorner<n, m>() = constraint_force_matrix(model, q).transpose();
-    kkt.template bottomLeftCorner<m, n>() = model.constraint_jacobian(q);
+    out.multipliers = jump.template tail<m>();
+    out.multiplier_rate = jump_rate.template tail<m>();
   }
-  const Eigen::PartialPivLU<Matrix<double, k, k>> lu(kkt);
-  const Vector<double, k> x = lu.solve(rhs);
-  AccelerationSolution<Model> out;
-  out.acceleration = x.template head<n>();
-  if constexpr (m > 0) out.multipliers = x.template tail<m>();
-  out.ok = x.allFinite();
+  out.ok = k0.ok && k1.ok && jump.allFinite() && jump_rate.allFinite();
   return out;
 }
 

@@ -31,6 +31,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <concepts>
 #include <cstdio>
@@ -293,30 +294,43 @@ class IdaStepper {
   }
 
   /// Shifts IDA's BDF history so that it describes a solution that differs from the current
-  /// one by δ(τ) = value_jump + first_jump·τ + second_jump·τ²/2, τ = t − t_n, at the current
-  /// time t_n (after `advance_to` returned there).
+  /// one by the polynomial δ(τ) = c0 + c1 τ + c2 τ² + c3 τ³ (per component), τ = t − t_n,
+  /// at the current time t_n (call it right after `advance_to` returned there).
   ///
-  /// Use: a held input changes at t_n, so v̇ jumps by Δa while q and v are continuous. The
-  /// post-jump solution, extended backward, is the old history plus Δa τ²/2 in q and Δa τ in
-  /// v (to second order), and algebraic unknowns (λ) jump by a constant. Rewriting IDA's
-  /// modified divided differences φ_j accordingly (j ≤ 2) lets BDF continue at its current
-  /// order and step instead of restarting at order 1 (`reinitialize`) or rejecting steps
-  /// on a discontinuity it cannot see (plain continuation); see docs/ida-sampled-loops.md.
+  /// Use: a held input changes at t_n, so v̇ jumps while q and v are continuous. The
+  /// post-jump solution, extended backward, is the old history plus the Taylor polynomial of
+  /// the jump: Δa τ²/2 + Δȧ τ³/6 in q, Δa τ + Δȧ τ²/2 in v, Δλ + Δλ̇ τ in λ. Adding δ to
+  /// IDA's modified divided differences lets BDF continue at its current order and step,
+  /// instead of restarting at order 1 (`reinitialize`) or rejecting steps on a discontinuity
+  /// it cannot see (plain continuation); see docs/ida-sampled-loops.md.
   ///
-  /// With ψ_1 = t_n − t_{n−1}, ψ_2 = t_n − t_{n−2} and φ_j = ψ_1⋯ψ_j · y[t_n, …, t_{n−j}]:
-  /// φ_0 += c0, φ_1 += c1 ψ_1 − c2 ψ_1², φ_2 += c2 ψ_1 ψ_2 (for δ = c0 + c1 τ + c2 τ²).
+  /// IDA stores φ_j = ψ_1⋯ψ_j · y[t_n, …, t_{n−j}] with ψ_i = t_n − t_{n−i} (j ≤ order);
+  /// the divided differences of δ over the nodes τ_i = −ψ_i are added to them.
   /// Returns 0, or −1 if there is no history yet (before the first step). Allocation-free.
-  int shift_history(const StateVector& value_jump, const StateVector& first_jump, const StateVector& second_jump) noexcept {
+  /// Relies on the IDAMem layout of SUNDIALS 6.x (`ida_impl.h`).
+  int shift_history(const StateVector& c0, const StateVector& c1, const StateVector& c2, const StateVector& c3) noexcept {
     static_assert(SUNDIALS_VERSION_MAJOR == 6, "shift_history reads IDA's internal memory layout of SUNDIALS 6.x");
     IDAMem ida = static_cast<IDAMem>(impl_->mem.get());
     if (ida == nullptr || ida->ida_nst == 0) return -1;
-    const int order = ida->ida_kk;
-    const double psi1 = ida->ida_psi[0];
-    const double psi2 = ida->ida_psi[1];
-    Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[0])) += value_jump;
-    const StateVector c2 = 0.5 * second_jump;
-    if (order >= 1) Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[1])) += psi1 * first_jump - (psi1 * psi1) * c2;
-    if (order >= 2) Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[2])) += (psi1 * psi2) * c2;
+    const int order = std::min(ida->ida_kk, 3);  // a cubic has no divided differences beyond the third
+    // Nodes τ_0 = 0, τ_i = −ψ_i; divided-difference table of δ, built column by column.
+    double tau[4] = {0.0, 0.0, 0.0, 0.0};
+    for (int i = 1; i <= order; ++i) tau[i] = -ida->ida_psi[i - 1];
+    StateVector table[4];
+    for (int i = 0; i <= order; ++i) {
+      const double t = tau[i];
+      table[i] = c0 + t * (c1 + t * (c2 + t * c3));
+    }
+    double psi_product = 1.0;
+    for (int j = 0; j <= order; ++j) {
+      if (j > 0) {
+        // table[i] ← δ[τ_{i−j}, …, τ_i] for i ≥ j (in place, from the bottom up).
+        for (int i = order; i >= j; --i) table[i] = (table[i] - table[i - 1]) / (tau[i] - tau[i - j]);
+        psi_product *= ida->ida_psi[j - 1];
+      }
+      // φ_j needs the divided difference starting at τ_0: δ[τ_0, …, τ_j] = table[j].
+      Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[j])) += psi_product * table[j];
+    }
     return 0;
   }
 
