@@ -1,0 +1,340 @@
+#pragma once
+// The Delta-robot tracking scenario shared by delta_backstepping, delta_dsc_smc and
+// delta_compare: options, plant and reference set-up, one closed-loop run writing CSV, and
+// the metrics table (docs/examples.md defines every column and metric).
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/cli.hpp"
+#include "daectl/io/csv_writer.hpp"
+#include "daectl/models/delta_robot.hpp"
+#include "daectl/sim/closed_loop.hpp"
+#include "daectl/sim/metrics.hpp"
+#include "daectl/trajectories/cartesian_path.hpp"
+#include "daectl/trajectories/delta_joint_reference.hpp"
+
+namespace daectl::examples {
+
+/// Figure-eight or circle, chosen at run time (delta-robot.md §15).
+class DeltaPath {
+ public:
+  enum class Kind { kFigureEight, kCircle };
+  explicit DeltaPath(trajectories::FigureEight figure_eight) : kind_(Kind::kFigureEight), figure_eight_(figure_eight) {}
+  explicit DeltaPath(trajectories::Circle circle) : kind_(Kind::kCircle), circle_(circle) {}
+  [[nodiscard]] trajectories::CartesianSample evaluate(double t) const noexcept {
+    return kind_ == Kind::kFigureEight ? figure_eight_.evaluate(t) : circle_.evaluate(t);
+  }
+  [[nodiscard]] Kind kind() const noexcept { return kind_; }
+
+ private:
+  Kind kind_;
+  trajectories::FigureEight figure_eight_{};
+  trajectories::Circle circle_{};
+};
+
+using DeltaReference = trajectories::DeltaJointReference<DeltaPath>;
+
+struct DeltaOptions {
+  std::string out = "out";
+  double duration = 10.0;
+  std::uint64_t seed = 1;
+  double noise = 0.5;  // white-noise σ on the motor torques [N·m]; 0 removes every disturbance
+  double mismatch = 0.0;
+  bool sinusoid = false;
+  std::string trajectory = "figure8";
+  std::string start = "small";
+  std::string mode = "sampled";
+  std::string restart = "shift";
+  double sample_period = 1e-3;
+  double rtol = 1e-8;
+  double transient = 1.0;
+  double settle_band = 1e-2;
+  double amplitude_x = 0.2;  // figure-eight amplitudes [m]
+  double amplitude_y = 0.1;
+  double radius = 0.3;       // circle radius [m]
+  double omega = 0.0;        // 0: the path's default (π rad/s figure-eight, 2π rad/s circle)
+  double z0 = -0.7;          // [m]
+
+  void register_options(OptionParser& p) {
+    p.add("out", "DIR", "output directory for the CSV files", &out);
+    p.add("duration", "SECONDS", "simulated time", &duration);
+    p.add("seed", "N", "seed of the white-noise disturbance", &seed);
+    p.add("noise", "NM", "white-noise torque disturbance sigma per motor [N m]; 0 removes every disturbance", &noise);
+    p.add("mismatch", "FRACTION", "plant masses and inertias scaled by 1 + FRACTION against the controller's model", &mismatch);
+    p.add_flag("sinusoid", "add the thesis' sinusoidal disturbance NOISE*(sin 20t, cos 20t, sin 20t) on all six coordinates", &sinusoid);
+    p.add_choice("trajectory", "reference path", &trajectory, {"figure8", "circle"});
+    p.add_choice("start", "initial pose: small (P_d(0) + (1, -1, 0.5) cm) or large ((0.31, -0.01, -0.695) m)", &start, {"small", "large"});
+    p.add_choice("mode", "controller timing", &mode, {"sampled", "continuous"});
+    p.add_choice("restart", "IDA at each sample: shift its history by the input jump, continue blindly, or re-initialize", &restart,
+                 {"shift", "continue", "reinit"});
+    p.add("sample-period", "SECONDS", "control sample period Ts", &sample_period);
+    p.add("rtol", "TOL", "IDA relative tolerance", &rtol);
+    p.add("transient", "SECONDS", "metrics 'after the transient' start at this time", &transient);
+    p.add("settle-band", "RAD", "settling band on the joint error (inf-norm)", &settle_band);
+    p.add("amplitude-x", "M", "figure-eight x amplitude", &amplitude_x);
+    p.add("amplitude-y", "M", "figure-eight y amplitude", &amplitude_y);
+    p.add("radius", "M", "circle radius", &radius);
+    p.add("omega", "RAD_PER_S", "path angular frequency; 0 = pi for the figure-eight, 2 pi for the circle", &omega);
+    p.add("z0", "M", "height of the path plane", &z0);
+  }
+
+  /// Exits 2 with a message when a value is out of range (command-line mistakes).
+  void validate_or_exit(const OptionParser& p) const {
+    auto fail = [&](const std::string& msg) {
+      std::cerr << "error: " << msg << "\n\n";
+      p.print_usage(std::cerr);
+      std::exit(2);
+    };
+    if (!(duration > 0.0)) fail("--duration must be positive");
+    if (!(sample_period > 0.0)) fail("--sample-period must be positive");
+    if (!(noise >= 0.0)) fail("--noise must be non-negative");
+    if (!(mismatch > -1.0)) fail("--mismatch must be greater than -1");
+    if (!(rtol > 0.0 && rtol < 1.0)) fail("--rtol must be in (0, 1)");
+    if (!(transient >= 0.0)) fail("--transient must be non-negative");
+    if (!(settle_band > 0.0)) fail("--settle-band must be positive");
+    const double samples = duration / sample_period;
+    if (std::abs(samples - std::round(samples)) > 1e-9 * samples) fail("--duration must be a whole number of sample periods");
+  }
+
+  [[nodiscard]] sim::LoopSettings loop_settings() const {
+    sim::LoopSettings s;
+    s.duration = duration;
+    s.sample_period = sample_period;
+    s.mode = mode == "continuous" ? sim::ControllerMode::kContinuous : sim::ControllerMode::kSampled;
+    s.restart = restart == "reinit"     ? sim::RestartPolicy::kReinitialize
+                : restart == "continue" ? sim::RestartPolicy::kContinue
+                                        : sim::RestartPolicy::kShiftHistory;
+    s.ida.relative_tolerance = rtol;
+    s.ida.initial_step = sample_period / 100.0;
+    // Multipliers are axial rod forces [N] of order 10 N (dae-with-ida.md §3.2).
+    s.tolerances.position = 0.1 * rtol;
+    s.tolerances.velocity = rtol;
+    s.tolerances.multiplier = 100.0 * rtol;
+    s.tolerances.correction = 100.0 * rtol;
+    s.tolerances.controller_state = rtol;
+    return s;
+  }
+
+  /// The reference path; throws std::invalid_argument for invalid path parameters.
+  [[nodiscard]] DeltaPath path() const {
+    constexpr double kPi = 3.14159265358979323846;
+    if (trajectory == "circle") return DeltaPath(trajectories::Circle(radius, omega != 0.0 ? omega : 2.0 * kPi, z0));
+    return DeltaPath(trajectories::FigureEight(amplitude_x, amplitude_y, omega != 0.0 ? omega : kPi, z0));
+  }
+
+  [[nodiscard]] sim::Disturbances<6> disturbances() const {
+    sim::Disturbances<6> d;
+    if (noise > 0.0) {
+      d.noise = sim::WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), seed);
+      if (sinusoid) {
+        // 0.5·[sin 20t, cos 20t, sin 20t, sin 20t, cos 20t, sin 20t] (delta-robot.md §17), scaled to NOISE.
+        const double half_pi = 1.5707963267948966;
+        d.smooth.add(Vector<double, 6>::Constant(noise), 20.0,
+                     (Vector<double, 6>() << 0, half_pi, 0, 0, half_pi, 0).finished());
+      }
+    }
+    return d;
+  }
+};
+
+/// Plant and controller model: the controller keeps the nominal parameters; the plant's masses
+/// and inertias are scaled by 1 + mismatch (delta-robot.md §17).
+struct DeltaSetup {
+  models::DeltaRobotd controller_model;
+  models::DeltaRobotd plant;
+  DeltaReference reference;
+  Vector<double, 6> s0;  // initial coordinates [θ; P]
+};
+
+inline DeltaSetup make_delta_setup(const DeltaOptions& o) {
+  const models::DeltaRobotd nominal{};
+  const models::DeltaRobotd plant(nominal.params().with_inertia_scale(1.0 + o.mismatch));
+  DeltaReference reference(nominal, o.path());
+  const Vector3d p_start = o.start == "large" ? Vector3d(0.31, -0.01, -0.695)
+                                              : Vector3d(reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005));
+  Vector<double, 6> s0;
+  s0.head<3>() = nominal.inverse_kinematics(p_start);
+  s0.tail<3>() = p_start;
+  return DeltaSetup{nominal, plant, reference, s0};
+}
+
+inline const std::vector<std::string>& delta_csv_columns() {
+  static const std::vector<std::string> columns = {
+      "t",       "theta1", "theta2", "theta3", "dtheta1", "dtheta2", "dtheta3", "x",       "y",
+      "z",       "dx",     "dy",     "dz",     "theta_d1", "theta_d2", "theta_d3", "x_d",   "y_d",
+      "z_d",     "u1",     "u2",     "u3",     "lambda1", "lambda2", "lambda3", "constraint_residual"};
+  return columns;
+}
+
+struct DeltaMetrics {
+  std::string controller;
+  double rms_joint_error = 0, max_joint_error = 0;          // after the transient [rad]
+  double max_joint_error_total = 0;                         // whole run [rad]
+  double rms_cartesian_error = 0, max_cartesian_error = 0;  // after the transient [m]
+  double settling_time = 0;                                 // [s], NaN if never settled
+  double rms_torque = 0, max_torque = 0;                    // [N m]
+  double chattering_index = 0;                              // Σ|Δu|₁ per second [N m/s]
+  double max_constraint_residual = 0;                       // [m]
+  sim::IdaStatistics ida{};
+  long samples = 0;
+  double us_per_sample = 0;
+};
+
+/// Runs one controller on the scenario, writes `<out>/<file_stem>.csv` and returns the metrics.
+/// Throws on failure; the CSV then stays as `<file>.csv.partial`.
+template <class Controller>
+DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, const Controller& controller,
+                       const DeltaSetup& setup, const DeltaOptions& o) {
+  const std::string path = (std::filesystem::path(o.out) / (file_stem + ".csv")).string();
+  io::CsvWriter csv(path, delta_csv_columns());
+  const sim::LoopSettings settings = o.loop_settings();
+  const double t_transient = settings.start_time + o.transient;
+  sim::RmsMax joint_after, cart_after, joint_all, torque;
+  sim::SettlingTime settling(o.settle_band, settings.start_time);
+  sim::TotalVariation<3> variation;
+  std::vector<double> row(delta_csv_columns().size());
+
+  auto observer = [&](const auto& s) {
+    const trajectories::JointReference ref = setup.reference.at(s.t);
+    const Vector3d joint_error = s.q.template head<3>() - ref.position;
+    const Vector3d cart_error = s.q.template tail<3>() - ref.cartesian.position;
+    const double ej = joint_error.cwiseAbs().maxCoeff();
+    joint_all.add(ej);
+    settling.add(s.t, ej, s.t + o.sample_period);
+    if (s.t >= t_transient - 1e-12) {
+      for (int i = 0; i < 3; ++i) joint_after.add(joint_error(i));
+      cart_after.add(cart_error.norm());
+    }
+    for (int i = 0; i < 3; ++i) torque.add(s.u(i));
+    variation.add(s.t, s.u);
+    // columns: t, θ, θ̇, P, Ṗ (the state is s = [θ; P], ṡ = [θ̇; Ṗ]), references, u, λ, residual
+    std::size_t c = 0;
+    row[c++] = s.t;
+    for (int i = 0; i < 3; ++i) row[c++] = s.q(i);
+    for (int i = 0; i < 3; ++i) row[c++] = s.v(i);
+    for (int i = 3; i < 6; ++i) row[c++] = s.q(i);
+    for (int i = 3; i < 6; ++i) row[c++] = s.v(i);
+    for (int i = 0; i < 3; ++i) row[c++] = ref.position(i);
+    for (int i = 0; i < 3; ++i) row[c++] = ref.cartesian.position(i);
+    for (int i = 0; i < 3; ++i) row[c++] = s.u(i);
+    for (int i = 0; i < 3; ++i) row[c++] = s.lambda(i);
+    row[c++] = s.constraint_residual;
+    csv.write_row(row);
+  };
+
+  const sim::LoopResult result =
+      sim::simulate(setup.plant, controller, setup.s0, Vector<double, 6>::Zero(), o.disturbances(), settings, observer);
+  csv.commit();
+
+  DeltaMetrics m;
+  m.controller = name;
+  m.rms_joint_error = joint_after.rms();
+  m.max_joint_error = joint_after.max();
+  m.max_joint_error_total = joint_all.max();
+  m.rms_cartesian_error = cart_after.rms();
+  m.max_cartesian_error = cart_after.max();
+  m.settling_time = settling.time();
+  m.rms_torque = torque.rms();
+  m.max_torque = torque.max();
+  m.chattering_index = variation.per_second();
+  m.max_constraint_residual = result.max_constraint_residual;
+  m.ida = result.ida;
+  m.samples = result.samples;
+  m.us_per_sample = result.microseconds_per_sample();
+  return m;
+}
+
+inline const std::vector<std::string>& delta_metric_names() {
+  static const std::vector<std::string> names = {
+      "rms_joint_error_rad", "max_joint_error_rad", "max_joint_error_total_rad", "rms_cartesian_error_m",
+      "max_cartesian_error_m", "settling_time_s", "rms_torque_Nm", "max_torque_Nm", "chattering_index_Nm_per_s",
+      "max_constraint_residual_m", "ida_steps", "ida_residual_evals", "ida_jacobian_evals", "ida_error_test_failures",
+      "ida_convergence_failures", "samples", "wall_us_per_sample"};
+  return names;
+}
+
+inline std::vector<double> delta_metric_values(const DeltaMetrics& m) {
+  return {m.rms_joint_error,
+          m.max_joint_error,
+          m.max_joint_error_total,
+          m.rms_cartesian_error,
+          m.max_cartesian_error,
+          m.settling_time,
+          m.rms_torque,
+          m.max_torque,
+          m.chattering_index,
+          m.max_constraint_residual,
+          static_cast<double>(m.ida.steps),
+          static_cast<double>(m.ida.residual_evaluations),
+          static_cast<double>(m.ida.jacobian_evaluations),
+          static_cast<double>(m.ida.error_test_failures),
+          static_cast<double>(m.ida.nonlinear_convergence_failures),
+          static_cast<double>(m.samples),
+          m.us_per_sample};
+}
+
+/// Table with one column per controller.
+inline void print_delta_table(std::ostream& os, const std::vector<DeltaMetrics>& runs, const DeltaOptions& o) {
+  os << "Delta robot, " << o.trajectory << ", " << o.duration << " s, Ts = " << o.sample_period * 1e3 << " ms ("
+     << o.mode << ", " << o.restart << "), noise sigma = " << o.noise << " N m" << (o.sinusoid ? " + sinusoid" : "")
+     << ", seed " << o.seed << ", mismatch " << o.mismatch << ", start " << o.start
+     << "\nmetrics 'after' are over t >= " << o.transient << " s; settling band " << o.settle_band << " rad\n\n";
+  const std::vector<std::string>& names = delta_metric_names();
+  os << std::left << std::setw(30) << "metric";
+  for (const auto& r : runs) os << std::right << std::setw(16) << r.controller;
+  os << "\n";
+  std::vector<std::vector<double>> values;
+  for (const auto& r : runs) values.push_back(delta_metric_values(r));
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    os << std::left << std::setw(30) << names[i];
+    for (const auto& v : values) {
+      std::ostringstream cell;
+      cell << std::setprecision(4) << v[i];
+      os << std::right << std::setw(16) << cell.str();
+    }
+    os << "\n";
+  }
+}
+
+/// Metrics as CSV: a `controller` column then the metric names.
+inline void write_delta_metrics_csv(const std::string& path, const std::vector<DeltaMetrics>& runs) {
+  std::vector<std::string> columns = delta_metric_names();
+  columns.insert(columns.begin(), "controller_index");
+  io::CsvWriter csv(path, columns);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    std::vector<double> row = delta_metric_values(runs[k]);
+    row.insert(row.begin(), static_cast<double>(k));
+    csv.write_row(row);
+  }
+  csv.commit();
+}
+
+/// Creates the output directory; prints the reason and returns false when it cannot.
+inline bool prepare_output_directory(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "error: cannot create output directory '" << dir << "': " << ec.message() << "\n";
+    return false;
+  }
+  const std::filesystem::path probe = std::filesystem::path(dir) / ".daectl_write_probe";
+  std::FILE* f = std::fopen(probe.string().c_str(), "w");
+  if (f == nullptr) {
+    std::cerr << "error: output directory '" << dir << "' is not writable\n";
+    return false;
+  }
+  std::fclose(f);
+  std::filesystem::remove(probe, ec);
+  return true;
+}
+
+}  // namespace daectl::examples

@@ -1,0 +1,24 @@
+// The Delta robot tracking its reference under backstepping (delta-robot.md §12); writes delta_backstepping.csv
+// and prints the metrics.
+#include <iostream>
+
+#include "common/delta_main.hpp"
+#include "common/delta_scenario.hpp"
+#include "daectl/controllers/backstepping.hpp"
+
+int main(int argc, char** argv) {
+  using namespace daectl;
+  examples::DeltaOptions options;
+  examples::OptionParser parser("delta_backstepping", "Simulates the Delta robot under backstepping (delta-robot.md §12)\nand writes delta_backstepping.csv to --out.");
+  options.register_options(parser);
+  parser.parse_or_exit(argc, argv);
+  options.validate_or_exit(parser);
+  if (!examples::prepare_output_directory(options.out)) return 1;
+  return examples::run_reporting_errors("delta_backstepping", options.out, [&] {
+    const examples::DeltaSetup setup = examples::make_delta_setup(options);
+    const controllers::Backstepping<examples::DeltaReference> controller(setup.controller_model, setup.reference);
+    const examples::DeltaMetrics m = examples::run_delta("backstepping", "delta_backstepping", controller, setup, options);
+    examples::print_delta_table(std::cout, {m}, options);
+    std::cout << "\nwrote " << options.out << "/delta_backstepping.csv\n";
+  });
+}

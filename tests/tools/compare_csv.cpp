@@ -1,0 +1,136 @@
+// compare_csv: compares a CSV produced by an example with a stored reference, column by
+// column, with per-column tolerances (never bitwise; style.md §6 layer 4).
+//
+// usage: compare_csv REFERENCE ACTUAL [--default RTOL:ATOL] [--tol COLUMN=RTOL:ATOL]...
+//                    [--ignore COLUMN]...
+// A value passes if |actual - reference| <= atol + rtol |reference| (NaN equals NaN).
+// Exit status: 0 all values within tolerance, 1 a mismatch (every one is listed), 2 usage or
+// file errors.
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+};
+
+[[noreturn]] void usage_error(const std::string& msg) {
+  std::cerr << "compare_csv: " << msg
+            << "\nusage: compare_csv REFERENCE ACTUAL [--default RTOL:ATOL] [--tol COLUMN=RTOL:ATOL]... [--ignore COLUMN]...\n";
+  std::exit(2);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+Table read(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) usage_error("cannot open '" + path + "'");
+  Table t;
+  std::string line;
+  if (!std::getline(in, line)) usage_error("'" + path + "' is empty");
+  t.columns = split(line);
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = split(line);
+    if (cells.size() != t.columns.size()) {
+      usage_error("'" + path + "' line " + std::to_string(line_no) + ": " + std::to_string(cells.size()) + " values for " +
+                  std::to_string(t.columns.size()) + " columns");
+    }
+    std::vector<double> row;
+    for (const std::string& c : cells) {
+      char* end = nullptr;
+      const double v = std::strtod(c.c_str(), &end);
+      if (end == c.c_str() || *end != '\0') usage_error("'" + path + "' line " + std::to_string(line_no) + ": bad number '" + c + "'");
+      row.push_back(v);
+    }
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+std::pair<double, double> parse_tol(const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) usage_error("tolerance '" + text + "' is not RTOL:ATOL");
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  const std::string r = text.substr(0, colon), a = text.substr(colon + 1);
+  const double rtol = std::strtod(r.c_str(), &e1);
+  const double atol = std::strtod(a.c_str(), &e2);
+  if (*e1 != '\0' || *e2 != '\0' || r.empty() || a.empty() || rtol < 0 || atol < 0) usage_error("tolerance '" + text + "' is not RTOL:ATOL");
+  return {rtol, atol};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) usage_error("needs REFERENCE and ACTUAL");
+  const std::string ref_path = argv[1], act_path = argv[2];
+  std::pair<double, double> default_tol{0.0, 0.0};
+  std::map<std::string, std::pair<double, double>> tols;
+  std::set<std::string> ignored;
+  for (int i = 3; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) usage_error("option '" + arg + "' needs a value");
+    const std::string value = argv[++i];
+    if (arg == "--default") {
+      default_tol = parse_tol(value);
+    } else if (arg == "--tol") {
+      const auto eq = value.find('=');
+      if (eq == std::string::npos) usage_error("--tol needs COLUMN=RTOL:ATOL");
+      tols[value.substr(0, eq)] = parse_tol(value.substr(eq + 1));
+    } else if (arg == "--ignore") {
+      ignored.insert(value);
+    } else {
+      usage_error("unknown option '" + arg + "'");
+    }
+  }
+  const Table ref = read(ref_path), act = read(act_path);
+  if (ref.columns != act.columns) {
+    std::cerr << "compare_csv: the columns differ between '" << ref_path << "' and '" << act_path << "'\n";
+    return 1;
+  }
+  if (ref.rows.size() != act.rows.size()) {
+    std::cerr << "compare_csv: " << ref.rows.size() << " reference rows but " << act.rows.size() << " actual rows\n";
+    return 1;
+  }
+  int mismatches = 0;
+  for (std::size_t j = 0; j < ref.columns.size(); ++j) {
+    const std::string& name = ref.columns[j];
+    if (ignored.count(name)) continue;
+    const auto it = tols.find(name);
+    const auto [rtol, atol] = it == tols.end() ? default_tol : it->second;
+    for (std::size_t i = 0; i < ref.rows.size(); ++i) {
+      const double r = ref.rows[i][j], a = act.rows[i][j];
+      const bool both_nan = std::isnan(r) && std::isnan(a);
+      if (!both_nan && !(std::abs(a - r) <= atol + rtol * std::abs(r))) {
+        std::cerr.precision(10);
+        std::cerr << "row " << i + 1 << ", " << name << ": " << a << " vs reference " << r << " (rtol " << rtol << ", atol " << atol << ")\n";
+        ++mismatches;
+      }
+    }
+  }
+  if (mismatches > 0) {
+    std::cerr << "compare_csv: " << mismatches << " value(s) outside tolerance\n";
+    return 1;
+  }
+  std::cout << "compare_csv: " << ref.rows.size() << " rows x " << ref.columns.size() - ignored.size() << " columns within tolerance\n";
+  return 0;
+}

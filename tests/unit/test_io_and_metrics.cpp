@@ -1,0 +1,148 @@
+// CSV writer (never a silently truncated file), disturbances (seeded, held, smooth) and the
+// metric accumulators of the examples.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "daectl/io/csv_writer.hpp"
+#include "daectl/sim/disturbance.hpp"
+#include "daectl/sim/metrics.hpp"
+#include "tests/support/eigen_testing.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+fs::path scratch_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("daectl_test_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(CsvWriter, WritesHeaderAndRoundTripExactValuesOnlyAfterCommit) {
+  const fs::path dir = scratch_dir("csv_commit");
+  const fs::path path = dir / "run.csv";
+  daectl::io::CsvWriter csv(path.string(), {"t", "x"});
+  csv.write_row({0.1, 1.0 / 3.0});
+  csv.write_row({0.2, -2.5e-300});
+  EXPECT_FALSE(fs::exists(path)) << "the final name appears only at commit";
+  EXPECT_TRUE(fs::exists(csv.partial_path()));
+  csv.commit();
+  EXPECT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(csv.partial_path()));
+  const std::string text = read_file(path);
+  EXPECT_EQ(text.substr(0, 4), "t,x\n");
+  std::istringstream lines(text);
+  std::string line;
+  std::getline(lines, line);
+  std::getline(lines, line);
+  const auto comma = line.find(',');
+  ASSERT_NE(comma, std::string::npos);
+  EXPECT_EQ(std::stod(line.substr(comma + 1)), 1.0 / 3.0) << "%.17g must round-trip: " << line;
+  EXPECT_NE(line.back(), ',') << "no trailing comma";
+}
+
+TEST(CsvWriter, AnAbandonedRunLeavesOnlyThePartialFile) {
+  const fs::path dir = scratch_dir("csv_abandon");
+  const fs::path path = dir / "run.csv";
+  {
+    daectl::io::CsvWriter csv(path.string(), {"t"});
+    csv.write_row({1.0});
+  }  // destroyed without commit, as when a simulation throws
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_TRUE(fs::exists(dir / "run.csv.partial"));
+}
+
+TEST(CsvWriter, RejectsWrongRowWidthAndUnwritablePaths) {
+  const fs::path dir = scratch_dir("csv_errors");
+  daectl::io::CsvWriter csv((dir / "a.csv").string(), {"t", "x"});
+  EXPECT_THROW(csv.write_row({1.0}), std::invalid_argument);
+  try {
+    daectl::io::CsvWriter bad((dir / "missing_dir" / "b.csv").string(), {"t"});
+    FAIL() << "expected std::runtime_error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing_dir"), std::string::npos) << e.what();
+  }
+}
+
+TEST(WhiteNoise, IsReproducibleForASeedAndHasTheRequestedSpread) {
+  daectl::Vector<double, 2> sigma(0.5, 2.0);
+  daectl::sim::WhiteNoise<2> a(sigma, 42), b(sigma, 42), c(sigma, 43);
+  const daectl::Vector<double, 2> first = a.draw();
+  EXPECT_EIGEN_NEAR(first, b.draw(), 0.0, 0.0);
+  EXPECT_GT((first - c.draw()).norm(), 0.0);
+  // Sample statistics of 20000 draws: mean within 4 standard errors, σ within 3 %.
+  constexpr int kDraws = 20000;
+  daectl::Vector<double, 2> sum = first, sum_sq = first.cwiseAbs2();
+  for (int k = 1; k < kDraws; ++k) {
+    const daectl::Vector<double, 2> d = a.draw();
+    sum += d;
+    sum_sq += d.cwiseAbs2();
+  }
+  for (int i = 0; i < 2; ++i) {
+    const double mean = sum(i) / kDraws;
+    const double sd = std::sqrt(sum_sq(i) / kDraws - mean * mean);
+    EXPECT_LT(std::abs(mean), 4.0 * sigma(i) / std::sqrt(double(kDraws)));
+    EXPECT_NEAR(sd, sigma(i), 0.03 * sigma(i));
+  }
+}
+
+TEST(WhiteNoise, InvalidSigmaNamesTheComponent) {
+  try {
+    daectl::sim::WhiteNoise<3> bad(daectl::Vector<double, 3>(0.1, -1.0, 0.0), 1);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("standard_deviation[1]"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SinusoidalDisturbance, SumsItsTerms) {
+  daectl::sim::SinusoidalDisturbance<2> d;
+  d.add(daectl::Vector<double, 2>(0.5, 1.0), 20.0, daectl::Vector<double, 2>(0.0, M_PI / 2));
+  d.add(daectl::Vector<double, 2>(0.1, 0.0), 3.0);
+  const double t = 0.37;
+  EXPECT_NEAR(d(t)(0), 0.5 * std::sin(20 * t) + 0.1 * std::sin(3 * t), 1e-15);
+  EXPECT_NEAR(d(t)(1), std::cos(20 * t), 1e-15);
+  EXPECT_NEAR(d.scaled(2.0)(t)(1), 2.0 * std::cos(20 * t), 1e-15);
+  EXPECT_THROW(d.add(daectl::Vector<double, 2>::Ones(), -1.0), std::invalid_argument);
+}
+
+TEST(Metrics, RmsMaxSettlingAndTotalVariation) {
+  daectl::sim::RmsMax r;
+  r.add(3.0);
+  r.add(-4.0);
+  EXPECT_DOUBLE_EQ(r.rms(), std::sqrt(12.5));
+  EXPECT_DOUBLE_EQ(r.max(), 4.0);
+
+  daectl::sim::SettlingTime s(0.1, 0.0);
+  const double errors[] = {1.0, 0.5, 0.05, 0.2, 0.05, 0.01};
+  for (int k = 0; k < 6; ++k) s.add(0.1 * k, errors[k], 0.1 * (k + 1));
+  EXPECT_DOUBLE_EQ(s.time(), 0.4) << "last violation at t = 0.3, inside the band from 0.4 on";
+  daectl::sim::SettlingTime never(0.1, 0.0);
+  never.add(0.0, 0.05, 0.1);
+  never.add(0.1, 1.0, 0.2);
+  EXPECT_TRUE(std::isnan(never.time()));
+
+  daectl::sim::TotalVariation<2> tv;
+  tv.add(0.0, daectl::Vector<double, 2>(0.0, 0.0));
+  tv.add(0.5, daectl::Vector<double, 2>(1.0, -1.0));
+  tv.add(1.0, daectl::Vector<double, 2>(0.0, -1.0));
+  EXPECT_DOUBLE_EQ(tv.total(), 3.0);
+  EXPECT_DOUBLE_EQ(tv.per_second(), 3.0);
+}
+
+}  // namespace
