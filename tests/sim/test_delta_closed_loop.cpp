@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
@@ -163,6 +164,38 @@ TEST_F(DeltaClosedLoop, WhiteNoiseKeepsTheErrorBounded) {
   EXPECT_LT(b.max_after, 2e-2);
   EXPECT_LT(c.max_after, 2e-2);
   EXPECT_GT(b.max_after, 0.0);
+}
+
+TEST_F(DeltaClosedLoop, HistoryShiftAgreesWithATightReinitializedReference) {
+  // The default policy (shift the BDF history across each input jump) at rtol 1e-8 against the
+  // same sampled loop re-initialized at every sample at rtol 1e-11 (no history crosses a
+  // jump): the joint trajectories agree within 1e-6 rad, and the constraints hold to 1e-9 m.
+  // The noise makes every sample's jump large (σ = 0.5 N·m).
+  daectl::sim::Disturbances<6> d;
+  d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 11);
+  auto trajectory = [&](daectl::sim::RestartPolicy policy, double rtol, double h0, double& residual) {
+    LoopSettings s = delta_settings(1.0, rtol);
+    s.restart = policy;
+    s.ida.initial_step = h0;
+    s.ida.max_steps_per_call = 100000;
+    s.tolerances.multiplier = std::max(100 * rtol, 1e-7);
+    s.tolerances.correction = s.tolerances.multiplier;
+    std::vector<Vector3d> theta;
+    const auto result = daectl::sim::simulate(model, Backstepping(model, reference), small_offset_start(model, reference),
+                                              Vector<double, 6>::Zero(), d, s,
+                                              [&](const auto& sample) { theta.push_back(sample.q.template head<3>()); });
+    residual = result.max_constraint_residual;
+    return theta;
+  };
+  double residual_shift = 0.0, residual_ref = 0.0;
+  const std::vector<Vector3d> shifted = trajectory(daectl::sim::RestartPolicy::kShiftHistory, 1e-8, 1e-5, residual_shift);
+  const std::vector<Vector3d> reference_run = trajectory(daectl::sim::RestartPolicy::kReinitialize, 1e-11, 1e-6, residual_ref);
+  ASSERT_EQ(shifted.size(), reference_run.size());
+  double max_diff = 0.0;
+  for (std::size_t k = 0; k < shifted.size(); ++k) max_diff = std::max(max_diff, (shifted[k] - reference_run[k]).cwiseAbs().maxCoeff());
+  RecordProperty("max_difference_rad", testing::PrintToString(max_diff));
+  EXPECT_LT(max_diff, 1e-6);
+  EXPECT_LT(residual_shift, 1e-9);
 }
 
 TEST_F(DeltaClosedLoop, UnreachableReferenceNamesTimeAndPose) {
