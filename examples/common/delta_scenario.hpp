@@ -63,6 +63,7 @@ struct DeltaOptions {
   double radius = 0.3;       // circle radius [m]
   double omega = 0.0;        // 0: the path's default (π rad/s figure-eight, 2π rad/s circle)
   double z0 = -0.7;          // [m]
+  std::uint64_t output_every = 1;  // CSV row every k samples (metrics always use every sample)
 
   void register_options(OptionParser& p) {
     p.add("out", "DIR", "output directory for the CSV files", &out);
@@ -85,6 +86,7 @@ struct DeltaOptions {
     p.add("radius", "M", "circle radius", &radius);
     p.add("omega", "RAD_PER_S", "path angular frequency; 0 = pi for the figure-eight, 2 pi for the circle", &omega);
     p.add("z0", "M", "height of the path plane", &z0);
+    p.add("output-every", "K", "write a CSV row every K samples (and at the end); metrics use every sample", &output_every);
   }
 
   /// Exits 2 with a message when a value is out of range (command-line mistakes).
@@ -101,6 +103,7 @@ struct DeltaOptions {
     if (!(rtol > 0.0 && rtol < 1.0)) fail("--rtol must be in (0, 1)");
     if (!(transient >= 0.0)) fail("--transient must be non-negative");
     if (!(settle_band > 0.0)) fail("--settle-band must be positive");
+    if (output_every < 1) fail("--output-every must be at least 1");
     const double samples = duration / sample_period;
     if (std::abs(samples - std::round(samples)) > 1e-9 * samples) fail("--duration must be a whole number of sample periods");
   }
@@ -228,7 +231,8 @@ DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, co
     for (int i = 0; i < 3; ++i) row[c++] = s.u(i);
     for (int i = 0; i < 3; ++i) row[c++] = s.lambda(i);
     row[c++] = s.constraint_residual;
-    csv.write_row(row);
+    const bool last = s.t >= settings.start_time + o.duration - 0.5 * o.sample_period;
+    if (static_cast<std::uint64_t>(s.index) % o.output_every == 0 || last) csv.write_row(row);
   };
 
   const sim::LoopResult result =

@@ -27,6 +27,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 #include "daectl/core/constrained_model.hpp"
 #include "daectl/core/controller.hpp"
@@ -151,6 +152,37 @@ template <class Controller, class Measurement, class State>
   throw SimulationError(t, os.str());
 }
 
+/// Shifts the stepper's BDF history across a jump of the applied generalized force at t
+/// (from force_before(q, t) to force_after(q, t)): the KKT jumps of v̇, λ and their rates give
+/// δq = Δa τ²/2 + Δȧ τ³/6, δv = Δa τ + Δȧ τ²/2, δλ = Δλ + Δλ̇ τ (ida-sampled-loops.md).
+template <class Stepper, class Model, class ForceBefore, class ForceAfter>
+void shift_history_across_jump(Stepper& stepper, const Model& plant, double t, ForceBefore&& force_before,
+                               ForceAfter&& force_after) {
+  using System = std::remove_cvref_t<decltype(stepper.system())>;
+  constexpr int n = System::n;
+  constexpr int m = System::m;
+  const Vector<double, n> q = stepper.y().template segment<n>(System::kQ);
+  const Vector<double, n> v = stepper.y().template segment<n>(System::kV);
+  const InputJump<Model> jump = input_jump(plant, t, q, v, force_before, force_after);
+  if (!jump.ok) throw SimulationError(t, "input jump at t = " + std::to_string(t) + " s: singular KKT matrix");
+  typename System::StateVector c0, c1, c2, c3;
+  c0.setZero();
+  c1.setZero();
+  c2.setZero();
+  c3.setZero();
+  c2.template segment<n>(System::kQ) = 0.5 * jump.acceleration;
+  c3.template segment<n>(System::kQ) = jump.acceleration_rate / 6.0;
+  c1.template segment<n>(System::kV) = jump.acceleration;
+  c2.template segment<n>(System::kV) = 0.5 * jump.acceleration_rate;
+  if constexpr (m > 0) {
+    c0.template segment<m>(System::kLambda) = jump.multipliers;
+    c1.template segment<m>(System::kLambda) = jump.multiplier_rate;
+  }
+  if (stepper.shift_history(c0, c1, c2, c3) != 0) {
+    throw SimulationError(t, "shifting the IDA history failed at t = " + std::to_string(t) + " s");
+  }
+}
+
 }  // namespace detail
 
 /// Simulates `plant` under `controller` from (q0, v0) (projected onto the constraints).
@@ -221,40 +253,26 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
       const Vector<double, n> d_before = sys.held_force();
       sys.set_held_input(control.u);
       if (has_noise) sys.set_held_force(disturbances.noise.draw());
-      if (k > 0 && settings.restart == RestartPolicy::kShiftHistory) {
-        const Vector<double, n> v_now = stepper.y().template segment<n>(n);
+      // Without support for the history shift (another SUNDIALS major version) re-initialize.
+      const RestartPolicy restart = (settings.restart == RestartPolicy::kShiftHistory && !IdaStepper<System>::kHistoryShiftSupported)
+                                        ? RestartPolicy::kReinitialize
+                                        : settings.restart;
+      if (k > 0 && restart == RestartPolicy::kShiftHistory) {
         const Vector<double, nu> u_after = control.u;
         const Vector<double, n> d_after = sys.held_force();
-        auto force_before = [&](const Vector<double, n>& qq, double tt) {
-          return (plant.input_matrix(qq) * u_before + d_before + disturbances.smooth(tt)).eval();
-        };
-        auto force_after = [&](const Vector<double, n>& qq, double tt) {
-          return (plant.input_matrix(qq) * u_after + d_after + disturbances.smooth(tt)).eval();
-        };
-        const InputJump<Model> jump = input_jump(plant, tk, q, v_now, force_before, force_after);
-        if (!jump.ok) throw SimulationError(tk, "input jump at t = " + std::to_string(tk) + " s: singular KKT matrix");
-        // δq = Δa τ²/2 + Δȧ τ³/6, δv = Δa τ + Δȧ τ²/2, δλ = Δλ + Δλ̇ τ.
-        typename System::StateVector c0, c1, c2, c3;
-        c0.setZero();
-        c1.setZero();
-        c2.setZero();
-        c3.setZero();
-        c2.template segment<n>(System::kQ) = 0.5 * jump.acceleration;
-        c3.template segment<n>(System::kQ) = jump.acceleration_rate / 6.0;
-        c1.template segment<n>(System::kV) = jump.acceleration;
-        c2.template segment<n>(System::kV) = 0.5 * jump.acceleration_rate;
-        if constexpr (m > 0) {
-          c0.template segment<m>(System::kLambda) = jump.multipliers;
-          c1.template segment<m>(System::kLambda) = jump.multiplier_rate;
-        }
-        if (stepper.shift_history(c0, c1, c2, c3) != 0) {
-          throw SimulationError(tk, "shifting the IDA history failed at t = " + std::to_string(tk) + " s");
-        }
+        detail::shift_history_across_jump(
+            stepper, plant, tk,
+            [&](const Vector<double, n>& qq, double tt) {
+              return (plant.input_matrix(qq) * u_before + d_before + disturbances.smooth(tt)).eval();
+            },
+            [&](const Vector<double, n>& qq, double tt) {
+              return (plant.input_matrix(qq) * u_after + d_after + disturbances.smooth(tt)).eval();
+            });
       }
       if (k == 0) {
         consistent_state(sys, tk, q, v, no_state, y, yp);
         stepper.initialize(tk, y, yp, sys.absolute_tolerances(settings.tolerances));
-      } else if (settings.restart == RestartPolicy::kReinitialize) {
+      } else if (restart == RestartPolicy::kReinitialize) {
         consistent_state(sys, tk, q, v, no_state, y, yp);
         if (stepper.reinitialize(tk, y, yp) != 0) throw SimulationError(tk, "IDAReInit failed at t = " + std::to_string(tk) + " s");
       }
@@ -290,8 +308,22 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
         const double tk = sample_time(k);
         System& sys = stepper.system();
         if (k > 0 && has_noise) {
+          const Vector<double, n> d_before = sys.held_force();
           sys.set_held_force(disturbances.noise.draw());
-          if (settings.restart == RestartPolicy::kReinitialize) {
+          const Vector<double, n> d_after = sys.held_force();
+          const bool shift = settings.restart == RestartPolicy::kShiftHistory && IdaStepper<System>::kHistoryShiftSupported;
+          if (shift) {
+            // Only the held noise jumps; the controller output is a continuous function of y.
+            const Vector<double, nu> u_now = sys.input(tk, stepper.y()).u;
+            detail::shift_history_across_jump(
+                stepper, plant, tk,
+                [&](const Vector<double, n>& qq, double tt) {
+                  return (plant.input_matrix(qq) * u_now + d_before + disturbances.smooth(tt)).eval();
+                },
+                [&](const Vector<double, n>& qq, double tt) {
+                  return (plant.input_matrix(qq) * u_now + d_after + disturbances.smooth(tt)).eval();
+                });
+          } else if (settings.restart != RestartPolicy::kContinue) {
             const Vector<double, n> q = stepper.y().template segment<n>(0);
             const Vector<double, n> v = stepper.y().template segment<n>(n);
             const Vector<double, nc> xc = stepper.y().template segment<nc>(System::kXc);

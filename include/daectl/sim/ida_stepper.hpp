@@ -21,7 +21,12 @@
 /// (tests/alloc).
 
 #include <ida/ida.h>
-#include <ida/ida_impl.h>  // IDAMem: BDF history, for shift_history (SUNDIALS 6.x layout)
+#if SUNDIALS_VERSION_MAJOR == 6
+#include <ida/ida_impl.h>  // IDAMem: the BDF history, for shift_history (SUNDIALS 6.x layout only)
+#define DAECTL_IDA_HISTORY_SHIFT 1
+#else
+#define DAECTL_IDA_HISTORY_SHIFT 0
+#endif
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 #include <sundials/sundials_linearsolver.h>
@@ -306,10 +311,12 @@ class IdaStepper {
   ///
   /// IDA stores φ_j = ψ_1⋯ψ_j · y[t_n, …, t_{n−j}] with ψ_i = t_n − t_{n−i} (j ≤ order);
   /// the divided differences of δ over the nodes τ_i = −ψ_i are added to them.
-  /// Returns 0, or −1 if there is no history yet (before the first step). Allocation-free.
-  /// Relies on the IDAMem layout of SUNDIALS 6.x (`ida_impl.h`).
+  /// Returns 0; −1 if there is no history yet (before the first step); −2 if this SUNDIALS
+  /// version is not supported (the shift reads the IDAMem layout of SUNDIALS 6.x from
+  /// `ida_impl.h`), in which case the caller re-initializes instead. Allocation-free.
+  static constexpr bool kHistoryShiftSupported = DAECTL_IDA_HISTORY_SHIFT != 0;
   int shift_history(const StateVector& c0, const StateVector& c1, const StateVector& c2, const StateVector& c3) noexcept {
-    static_assert(SUNDIALS_VERSION_MAJOR == 6, "shift_history reads IDA's internal memory layout of SUNDIALS 6.x");
+#if DAECTL_IDA_HISTORY_SHIFT
     IDAMem ida = static_cast<IDAMem>(impl_->mem.get());
     if (ida == nullptr || ida->ida_nst == 0) return -1;
     const int order = std::min(ida->ida_kk, 3);  // a cubic has no divided differences beyond the third
@@ -332,6 +339,13 @@ class IdaStepper {
       Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[j])) += psi_product * table[j];
     }
     return 0;
+#else
+    (void)c0;
+    (void)c1;
+    (void)c2;
+    (void)c3;
+    return -2;
+#endif
   }
 
   /// Integrate to exactly t_stop (IDASetStopTime before the solve: the residual is never
