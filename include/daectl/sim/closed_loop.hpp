@@ -153,7 +153,7 @@ template <class Controller, class Measurement, class State>
 }
 
 /// Shifts the stepper's BDF history across a jump of the applied generalized force at t
-/// (from force_before(q, t) to force_after(q, t)): the KKT jumps of v̇, λ and their rates give
+/// (from force_before(q, v, t) to force_after(q, v, t)): the KKT jumps of v̇, λ and their rates give
 /// δq = Δa τ²/2 + Δȧ τ³/6, δv = Δa τ + Δȧ τ²/2, δλ = Δλ + Δλ̇ τ (ida-sampled-loops.md).
 template <class Stepper, class Model, class ForceBefore, class ForceAfter>
 void shift_history_across_jump(Stepper& stepper, const Model& plant, double t, ForceBefore&& force_before,
@@ -262,10 +262,10 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
         const Vector<double, n> d_after = sys.held_force();
         detail::shift_history_across_jump(
             stepper, plant, tk,
-            [&](const Vector<double, n>& qq, double tt) {
+            [&](const Vector<double, n>& qq, const Vector<double, n>&, double tt) {
               return (plant.input_matrix(qq) * u_before + d_before + disturbances.smooth(tt)).eval();
             },
-            [&](const Vector<double, n>& qq, double tt) {
+            [&](const Vector<double, n>& qq, const Vector<double, n>&, double tt) {
               return (plant.input_matrix(qq) * u_after + d_after + disturbances.smooth(tt)).eval();
             });
       }
@@ -313,16 +313,18 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
           const Vector<double, n> d_after = sys.held_force();
           const bool shift = settings.restart == RestartPolicy::kShiftHistory && IdaStepper<System>::kHistoryShiftSupported;
           if (shift) {
-            // Only the held noise jumps; the controller output is a continuous function of y.
-            const Vector<double, nu> u_now = sys.input(tk, stepper.y()).u;
-            detail::shift_history_across_jump(
-                stepper, plant, tk,
-                [&](const Vector<double, n>& qq, double tt) {
-                  return (plant.input_matrix(qq) * u_now + d_before + disturbances.smooth(tt)).eval();
-                },
-                [&](const Vector<double, n>& qq, double tt) {
-                  return (plant.input_matrix(qq) * u_now + d_after + disturbances.smooth(tt)).eval();
-                });
+            // Only the held noise jumps; the controller output u(t, q, v, λ, x_c) is continuous,
+            // but its rate is not (it follows v̇), so it is evaluated along each branch.
+            const typename System::StateVector y_now = stepper.y();
+            auto force_with = [&](const Vector<double, n>& d_held) {
+              return [&, d_held](const Vector<double, n>& qq, const Vector<double, n>& vv, double tt) {
+                typename System::StateVector yy = y_now;
+                yy.template segment<n>(System::kQ) = qq;
+                yy.template segment<n>(System::kV) = vv;
+                return (plant.input_matrix(qq) * sys.input(tt, yy).u + d_held + disturbances.smooth(tt)).eval();
+              };
+            };
+            detail::shift_history_across_jump(stepper, plant, tk, force_with(d_before), force_with(d_after));
           } else if (settings.restart != RestartPolicy::kContinue) {
             const Vector<double, n> q = stepper.y().template segment<n>(0);
             const Vector<double, n> v = stepper.y().template segment<n>(n);

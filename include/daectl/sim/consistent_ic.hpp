@@ -133,7 +133,7 @@ AccelerationSolution<Model> solve_accelerations(const Model& model, const Vector
 }
 
 /// Jump of the accelerations, multipliers and their first time derivatives when the applied
-/// generalized force changes at (q, v) from f_old(q, t) to f_new(q, t). Used to shift the
+/// generalized force changes at (q, v) from f_old(q, v, t) to f_new(q, v, t). Used to shift the
 /// integrator's history across a sampled input jump (IdaStepper::shift_history).
 ///
 /// Values: [M Wᵀ; G 0] [a; λ] = [f − h(q, v); −Ġ v] for both forces with one LU. Rates: the
@@ -183,13 +183,14 @@ InputJump<Model> input_jump(const Model& model, double t, const Vector<double, M
   constexpr double eps = 1e-6;
   InputJump<Model> out;
   const detail::KktFactor<Model> k0(model, q);
-  const Vector<double, n + m> x_old = k0.solve(model, q, v, force_old(q, t));
-  const Vector<double, n + m> x_new = k0.solve(model, q, v, force_new(q, t));
+  const Vector<double, n + m> x_old = k0.solve(model, q, v, force_old(q, v, t));
+  const Vector<double, n + m> x_new = k0.solve(model, q, v, force_new(q, v, t));
   const Vector<double, n> q_eps = q + eps * v;
   const detail::KktFactor<Model> k1(model, q_eps);
   const Vector<double, n> a_old = x_old.template head<n>(), a_new = x_new.template head<n>();
-  const Vector<double, n + m> x_old_eps = k1.solve(model, q_eps, v + eps * a_old, force_old(q_eps, t + eps));
-  const Vector<double, n + m> x_new_eps = k1.solve(model, q_eps, v + eps * a_new, force_new(q_eps, t + eps));
+  const Vector<double, n> v_old_eps = v + eps * a_old, v_new_eps = v + eps * a_new;
+  const Vector<double, n + m> x_old_eps = k1.solve(model, q_eps, v_old_eps, force_old(q_eps, v_old_eps, t + eps));
+  const Vector<double, n + m> x_new_eps = k1.solve(model, q_eps, v_new_eps, force_new(q_eps, v_new_eps, t + eps));
   const Vector<double, n + m> jump = x_new - x_old;
   const Vector<double, n + m> jump_rate = ((x_new_eps - x_new) - (x_old_eps - x_old)) / eps;
   out.acceleration = jump.template head<n>();
