@@ -107,7 +107,8 @@ TEST(CartesianPendulum, AutoDiffJacobianMatchesFiniteDifferences) {
   System::JacobianMatrix fd;
   for (int j = 0; j < 6; ++j) {
     const double h = 1e-6;
-    System::StateVector yh = y, yph = yp, rp, rm;
+    System::StateVector yh = y, yph = yp;
+    System::StateVector rp = System::StateVector::Zero(), rm = System::StateVector::Zero();
     yh(j) += h;
     yph(j) += cj * h;
     ASSERT_EQ(system.residual(0.0, yh, yph, rp), 0);

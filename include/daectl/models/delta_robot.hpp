@@ -85,56 +85,11 @@
 #include <type_traits>
 
 #include "daectl/core/status.hpp"
+#include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
 
 namespace daectl::models {
 
-namespace detail {
-
-/// The double value of a scalar (double, or a possibly nested Eigen::AutoDiffScalar).
-template <class T>
-double to_double(const T& x) {
-  if constexpr (std::is_arithmetic_v<T>) {
-    return static_cast<double>(x);
-  } else {
-    return to_double(x.value());
-  }
-}
-
-template <class T>
-bool is_finite(const T& x) {
-  return std::isfinite(to_double(x));
-}
-
-/// Convert between scalar types (double -> AutoDiff keeps zero derivatives; AutoDiff -> double
-/// drops them).
-template <class To, class From>
-To scalar_cast(const From& x) {
-  if constexpr (std::is_constructible_v<To, const From&>) {
-    return To(x);
-  } else {
-    return To(to_double(x));
-  }
-}
-
-inline std::string format_number(double x) {
-  std::ostringstream os;
-  os.precision(10);
-  os << x;
-  return os.str();
-}
-
-template <class Vec>
-std::string format_vector(const Vec& v) {
-  std::string out = "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += format_number(to_double(v(i)));
-  }
-  return out + ")";
-}
-
-}  // namespace detail
 
 /// Parameters of the lumped-mass 3-RUS Delta robot (delta-robot.md §2). All configurable.
 template <class ScalarT = double>
@@ -169,14 +124,14 @@ struct DeltaRobotParams {
   /// Throws std::invalid_argument naming the field and its value.
   void validate() const {
     auto fail = [](const std::string& field, double value, const char* why) {
-      throw std::invalid_argument("DeltaRobotParams." + field + " = " + detail::format_number(value) + ": " + why);
+      throw std::invalid_argument("DeltaRobotParams." + field + " = " + daectl::format_number(value) + ": " + why);
     };
     auto positive = [&](const char* field, const Scalar& v) {
-      const double x = detail::to_double(v);
+      const double x = daectl::scalar_value(v);
       if (!(std::isfinite(x) && x > 0.0)) fail(field, x, "must be positive and finite");
     };
     auto non_negative = [&](const char* field, const Scalar& v) {
-      const double x = detail::to_double(v);
+      const double x = daectl::scalar_value(v);
       if (!(std::isfinite(x) && x >= 0.0)) fail(field, x, "must be non-negative and finite");
     };
     positive("upper_arm_length", upper_arm_length);
@@ -189,25 +144,25 @@ struct DeltaRobotParams {
     non_negative("upper_arm_inertia", upper_arm_inertia);
     non_negative("gravity", gravity);
     for (int i = 0; i < 3; ++i) {
-      const double a = detail::to_double(leg_azimuths[static_cast<std::size_t>(i)]);
+      const double a = daectl::scalar_value(leg_azimuths[static_cast<std::size_t>(i)]);
       if (!std::isfinite(a)) fail("leg_azimuths[" + std::to_string(i) + "]", a, "must be finite");
     }
     for (int i = 0; i < 3; ++i) {
       for (int j = i + 1; j < 3; ++j) {
-        const double ai = detail::to_double(leg_azimuths[static_cast<std::size_t>(i)]);
-        const double aj = detail::to_double(leg_azimuths[static_cast<std::size_t>(j)]);
+        const double ai = daectl::scalar_value(leg_azimuths[static_cast<std::size_t>(i)]);
+        const double aj = daectl::scalar_value(leg_azimuths[static_cast<std::size_t>(j)]);
         if (std::abs(std::sin(0.5 * (aj - ai))) < 1e-6) {
           fail("leg_azimuths[" + std::to_string(j) + "]", aj,
                ("must differ from leg_azimuths[" + std::to_string(i) + "] modulo 2 pi").c_str());
         }
       }
     }
-    if (!(detail::to_double(actuated_inertia()) > 0.0)) {
-      fail("upper_arm_inertia", detail::to_double(upper_arm_inertia),
+    if (!(daectl::scalar_value(actuated_inertia()) > 0.0)) {
+      fail("upper_arm_inertia", daectl::scalar_value(upper_arm_inertia),
            "upper_arm_inertia + forearm_end_mass * upper_arm_length^2 must be positive (M would be singular)");
     }
-    if (!(detail::to_double(moving_platform_mass()) > 0.0)) {
-      fail("platform_mass", detail::to_double(platform_mass),
+    if (!(daectl::scalar_value(moving_platform_mass()) > 0.0)) {
+      fail("platform_mass", daectl::scalar_value(platform_mass),
            "platform_mass + 3 * forearm_end_mass must be positive (M would be singular)");
     }
     if (!(std::isfinite(singularity_tolerance) && singularity_tolerance > 0.0 && singularity_tolerance < 1.0)) {
@@ -220,7 +175,7 @@ struct DeltaRobotParams {
   /// unless factor is positive and finite.
   DeltaRobotParams with_inertia_scale(double factor) const {
     if (!(std::isfinite(factor) && factor > 0.0)) {
-      throw std::invalid_argument("DeltaRobotParams::with_inertia_scale: factor = " + detail::format_number(factor) +
+      throw std::invalid_argument("DeltaRobotParams::with_inertia_scale: factor = " + daectl::format_number(factor) +
                                   ": must be positive and finite");
     }
     DeltaRobotParams p = *this;
@@ -235,16 +190,16 @@ struct DeltaRobotParams {
   template <class T>
   DeltaRobotParams<T> cast() const {
     DeltaRobotParams<T> p;
-    p.upper_arm_length = detail::scalar_cast<T>(upper_arm_length);
-    p.forearm_length = detail::scalar_cast<T>(forearm_length);
-    p.base_radius = detail::scalar_cast<T>(base_radius);
-    p.platform_radius = detail::scalar_cast<T>(platform_radius);
-    p.upper_arm_mass = detail::scalar_cast<T>(upper_arm_mass);
-    p.forearm_end_mass = detail::scalar_cast<T>(forearm_end_mass);
-    p.platform_mass = detail::scalar_cast<T>(platform_mass);
-    p.upper_arm_inertia = detail::scalar_cast<T>(upper_arm_inertia);
-    p.gravity = detail::scalar_cast<T>(gravity);
-    for (std::size_t i = 0; i < 3; ++i) p.leg_azimuths[i] = detail::scalar_cast<T>(leg_azimuths[i]);
+    p.upper_arm_length = daectl::scalar_cast<T>(upper_arm_length);
+    p.forearm_length = daectl::scalar_cast<T>(forearm_length);
+    p.base_radius = daectl::scalar_cast<T>(base_radius);
+    p.platform_radius = daectl::scalar_cast<T>(platform_radius);
+    p.upper_arm_mass = daectl::scalar_cast<T>(upper_arm_mass);
+    p.forearm_end_mass = daectl::scalar_cast<T>(forearm_end_mass);
+    p.platform_mass = daectl::scalar_cast<T>(platform_mass);
+    p.upper_arm_inertia = daectl::scalar_cast<T>(upper_arm_inertia);
+    p.gravity = daectl::scalar_cast<T>(gravity);
+    for (std::size_t i = 0; i < 3; ++i) p.leg_azimuths[i] = daectl::scalar_cast<T>(leg_azimuths[i]);
     p.scale_constraints = scale_constraints;
     p.singularity_tolerance = singularity_tolerance;
     return p;
@@ -383,10 +338,10 @@ class DeltaRobot {
     const Matrix3 phi_p = platform_constraint_jacobian(s);
     const double measure = parallel_measure_from(s, phi_p);
     if (!(measure >= params_.singularity_tolerance)) {
-      throw std::domain_error("DeltaRobot::project_velocities: s = " + detail::format_vector(s) + ": " +
+      throw std::domain_error("DeltaRobot::project_velocities: s = " + daectl::format_vector(s) + ": " +
                               std::string(to_string(KinematicStatus::kParallelSingular)) +
-                              " (parallel measure " + detail::format_number(measure) + " < tolerance " +
-                              detail::format_number(params_.singularity_tolerance) + ")");
+                              " (parallel measure " + daectl::format_number(measure) + " < tolerance " +
+                              daectl::format_number(params_.singularity_tolerance) + ")");
     }
     Scalar det;
     const Matrix3 inv = inverse3(phi_p, det);
@@ -507,9 +462,9 @@ class DeltaRobot {
     const Vector3 p = s.template tail<3>();
     Eigen::Matrix<double, 3, 1> m;
     for (int i = 0; i < 3; ++i) {
-      const double len = detail::to_double((p - sphere_centre(i, s(i))).norm());
-      const double denom = 2.0 * detail::to_double(params_.upper_arm_length) * len;
-      m(i) = denom > 0.0 ? std::abs(detail::to_double(phi_a(i, i))) / denom : 0.0;
+      const double len = daectl::scalar_value((p - sphere_centre(i, s(i))).norm());
+      const double denom = 2.0 * daectl::scalar_value(params_.upper_arm_length) * len;
+      m(i) = denom > 0.0 ? std::abs(daectl::scalar_value(phi_a(i, i))) / denom : 0.0;
     }
     return m;
   }
@@ -522,7 +477,7 @@ class DeltaRobot {
   /// kOk, kSerialSingular or kParallelSingular (serial checked first), kNotFinite for NaN input.
   KinematicStatus check_singularity(const Coordinates& s) const noexcept {
     for (int k = 0; k < 6; ++k) {
-      if (!detail::is_finite(s(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(s(k))) return KinematicStatus::kNotFinite;
     }
     if (serial_singularity_measures(s).minCoeff() < params_.singularity_tolerance) {
       return KinematicStatus::kSerialSingular;
@@ -601,7 +556,7 @@ class DeltaRobot {
     out.status = fk_impl(theta, p, info);
     if (out.status == KinematicStatus::kOk) {
       for (int i = 0; i < 3; ++i) {
-        if (!detail::is_finite(dtheta(i))) out.status = KinematicStatus::kNotFinite;
+        if (!daectl::is_finite(dtheta(i))) out.status = KinematicStatus::kNotFinite;
       }
     }
     if (out.status == KinematicStatus::kUnreachable || out.status == KinematicStatus::kNotFinite) {
@@ -675,12 +630,12 @@ class DeltaRobot {
     if (leg >= 0) throw_ik_error("DeltaRobot::inverse_dynamics", p, leg, st, info);
     std::string why = std::string(to_string(st));
     if (st == KinematicStatus::kParallelSingular) {
-      why += " (parallel measure " + detail::format_number(info) + " < tolerance " +
-             detail::format_number(params_.singularity_tolerance) + ")";
+      why += " (parallel measure " + daectl::format_number(info) + " < tolerance " +
+             daectl::format_number(params_.singularity_tolerance) + ")";
     }
-    throw std::domain_error("DeltaRobot::inverse_dynamics: pose P = " + detail::format_vector(p) +
-                            " m, velocity " + detail::format_vector(dp) + " m/s, acceleration " +
-                            detail::format_vector(ddp) + " m/s^2: " + why);
+    throw std::domain_error("DeltaRobot::inverse_dynamics: pose P = " + daectl::format_vector(p) +
+                            " m, velocity " + daectl::format_vector(dp) + " m/s, acceleration " +
+                            daectl::format_vector(ddp) + " m/s^2: " + why);
   }
 
   /// T = 1/2 J_a |dtheta|^2 + 1/2 m_E |dP|^2 [J] (§3).
@@ -701,7 +656,7 @@ class DeltaRobot {
   static bool all_finite(const Eigen::MatrixBase<Derived>& m) {
     for (Eigen::Index j = 0; j < m.cols(); ++j) {
       for (Eigen::Index i = 0; i < m.rows(); ++i) {
-        if (!detail::is_finite(m(i, j))) return false;
+        if (!daectl::is_finite(m(i, j))) return false;
       }
     }
     return true;
@@ -735,9 +690,9 @@ class DeltaRobot {
   double parallel_measure_from(const Coordinates& s, const Matrix3& phi_p) const {
     const Vector3 p = s.template tail<3>();
     double denom = 8.0;
-    for (int i = 0; i < 3; ++i) denom *= detail::to_double((p - sphere_centre(i, s(i))).norm());
+    for (int i = 0; i < 3; ++i) denom *= daectl::scalar_value((p - sphere_centre(i, s(i))).norm());
     if (!(denom > 0.0)) return 0.0;
-    return std::abs(detail::to_double(det3(phi_p))) / denom;
+    return std::abs(daectl::scalar_value(det3(phi_p))) / denom;
   }
 
   /// One leg of the IK. info: |C|/sqrt(A^2+B^2) when unreachable, the serial measure otherwise.
@@ -748,7 +703,7 @@ class DeltaRobot {
     const Scalar nan(std::numeric_limits<double>::quiet_NaN());
     theta = nan;
     for (int k = 0; k < 3; ++k) {
-      if (!detail::is_finite(p(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(p(k))) return KinematicStatus::kNotFinite;
     }
     const Scalar l1 = params_.upper_arm_length;
     const Scalar l2 = params_.forearm_length;
@@ -758,11 +713,11 @@ class DeltaRobot {
     const Scalar b = 2.0 * l1 * p(2);
     const Scalar c = rho * rho - 2.0 * rho * w + p.squaredNorm() + l1 * l1 - l2 * l2;
     const Scalar n2 = a * a + b * b;
-    if (!(detail::to_double(n2) > 0.0)) {
+    if (!(daectl::scalar_value(n2) > 0.0)) {
       // P on the line where every elbow angle gives the same distance: a circle of solutions
       // (serial singular) if C = 0, none otherwise.
       info = std::numeric_limits<double>::infinity();
-      if (detail::to_double(c) == 0.0) {
+      if (daectl::scalar_value(c) == 0.0) {
         theta = Scalar(0.0);
         info = 0.0;
         return KinematicStatus::kSerialSingular;
@@ -771,21 +726,21 @@ class DeltaRobot {
     }
     const Scalar n = sqrt(n2);
     const Scalar k = -c / n;
-    if (!(std::abs(detail::to_double(k)) <= 1.0)) {
-      info = std::abs(detail::to_double(k));
+    if (!(std::abs(daectl::scalar_value(k)) <= 1.0)) {
+      info = std::abs(daectl::scalar_value(k));
       return KinematicStatus::kUnreachable;
     }
     theta = atan2(b, a) + acos(k);
-    if (detail::to_double(theta) > std::numbers::pi) theta -= 2.0 * std::numbers::pi;
+    if (daectl::scalar_value(theta) > std::numbers::pi) theta -= 2.0 * std::numbers::pi;
     // Serial measure at the solution: |Phi_a,ii| / (2 L1 |P - C_i|).
     {
       using std::cos;
       using std::sin;
-      const double phi = detail::to_double(2.0 * l1 * ((rho - w) * sin(theta) - p(2) * cos(theta)));
-      const double len = detail::to_double((p - sphere_centre(i, theta)).norm());
-      info = std::abs(phi) / (2.0 * detail::to_double(l1) * len);
+      const double phi = daectl::scalar_value(2.0 * l1 * ((rho - w) * sin(theta) - p(2) * cos(theta)));
+      const double len = daectl::scalar_value((p - sphere_centre(i, theta)).norm());
+      info = std::abs(phi) / (2.0 * daectl::scalar_value(l1) * len);
     }
-    if (!std::isfinite(detail::to_double(theta))) return KinematicStatus::kNotFinite;
+    if (!std::isfinite(daectl::scalar_value(theta))) return KinematicStatus::kNotFinite;
     if (!(info >= params_.singularity_tolerance)) return KinematicStatus::kSerialSingular;
     return KinematicStatus::kOk;
   }
@@ -796,18 +751,18 @@ class DeltaRobot {
     const Scalar nan(std::numeric_limits<double>::quiet_NaN());
     p.setConstant(nan);
     for (int k = 0; k < 3; ++k) {
-      if (!detail::is_finite(theta(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(theta(k))) return KinematicStatus::kNotFinite;
     }
     const Scalar l2 = params_.forearm_length;
     const double tol = params_.singularity_tolerance;
-    const double l2d = detail::to_double(l2);
+    const double l2d = daectl::scalar_value(l2);
     const Vector3 c1 = sphere_centre(0, theta(0));
     const Vector3 c2 = sphere_centre(1, theta(1));
     const Vector3 c3 = sphere_centre(2, theta(2));
     const Vector3 e21 = c2 - c1;
     const Vector3 e31 = c3 - c1;
     const Scalar d = e21.norm();
-    if (!(detail::to_double(d) > tol * l2d)) {
+    if (!(daectl::scalar_value(d) > tol * l2d)) {
       info = 0.0;  // two coincident sphere centres: a circle of solutions or none
       return KinematicStatus::kParallelSingular;
     }
@@ -815,7 +770,7 @@ class DeltaRobot {
     const Scalar xi = ex.dot(e31);
     const Vector3 t = e31 - xi * ex;
     const Scalar eta = t.norm();
-    if (!(detail::to_double(eta) > tol * l2d)) {
+    if (!(daectl::scalar_value(eta) > tol * l2d)) {
       info = 0.0;  // collinear sphere centres (§7.2: eta = 0, degenerate)
       return KinematicStatus::kParallelSingular;
     }
@@ -824,14 +779,14 @@ class DeltaRobot {
     const Scalar xx = 0.5 * d;
     const Scalar yy = (xi * xi + eta * eta - 2.0 * xi * xx) / (2.0 * eta);
     const Scalar z2 = l2 * l2 - xx * xx - yy * yy;
-    if (!detail::is_finite(z2)) return KinematicStatus::kNotFinite;
-    if (detail::to_double(z2) < 0.0) {
-      info = detail::to_double(z2);
+    if (!daectl::is_finite(z2)) return KinematicStatus::kNotFinite;
+    if (daectl::scalar_value(z2) < 0.0) {
+      info = daectl::scalar_value(z2);
       return KinematicStatus::kUnreachable;
     }
     const Scalar zz = sqrt(z2);
     // The root with the smaller z (platform below the sphere-centre plane).
-    const Scalar sign = detail::to_double(ez(2)) > 0.0 ? Scalar(-1.0) : Scalar(1.0);
+    const Scalar sign = daectl::scalar_value(ez(2)) > 0.0 ? Scalar(-1.0) : Scalar(1.0);
     p = c1 + xx * ex + yy * ey + sign * zz * ez;
     Coordinates s;
     s << theta, p;
@@ -845,30 +800,30 @@ class DeltaRobot {
     std::string why;
     if (st == KinematicStatus::kUnreachable) {
       why = "unreachable: no elbow position puts the forearm end at distance L2 (|C/sqrt(A^2+B^2)| = " +
-            detail::format_number(info) + " > 1)";
+            daectl::format_number(info) + " > 1)";
     } else if (st == KinematicStatus::kSerialSingular) {
       why = std::string(to_string(st)) + ": forearm perpendicular to the elbow motion (serial measure " +
-            detail::format_number(info) + " < tolerance " + detail::format_number(params_.singularity_tolerance) + ")";
+            daectl::format_number(info) + " < tolerance " + daectl::format_number(params_.singularity_tolerance) + ")";
     } else {
       why = std::string(to_string(st));
     }
-    throw std::domain_error(std::string(where) + ": pose P = " + detail::format_vector(p) + " m, leg " +
+    throw std::domain_error(std::string(where) + ": pose P = " + daectl::format_vector(p) + " m, leg " +
                             std::to_string(leg + 1) + ": " + why);
   }
 
   [[noreturn]] void throw_fk_error(const char* where, const Vector3& theta, KinematicStatus st, double info) const {
     std::string why;
     if (st == KinematicStatus::kUnreachable) {
-      why = "unreachable: the three forearm spheres do not intersect (Z^2 = " + detail::format_number(info) +
+      why = "unreachable: the three forearm spheres do not intersect (Z^2 = " + daectl::format_number(info) +
             " m^2 < 0)";
     } else if (st == KinematicStatus::kParallelSingular) {
       why = std::string(to_string(st)) + ": forearms coplanar or sphere centres degenerate (parallel measure " +
-            detail::format_number(info) + " < tolerance " + detail::format_number(params_.singularity_tolerance) +
+            daectl::format_number(info) + " < tolerance " + daectl::format_number(params_.singularity_tolerance) +
             ")";
     } else {
       why = std::string(to_string(st));
     }
-    throw std::domain_error(std::string(where) + ": theta = " + detail::format_vector(theta) + " rad: " + why);
+    throw std::domain_error(std::string(where) + ": theta = " + daectl::format_vector(theta) + " rad: " + why);
   }
 
   /// leg: index of the failing IK leg (0..2), or -1 when IK succeeded.
@@ -884,7 +839,7 @@ class DeltaRobot {
       }
     }
     for (int k = 0; k < 3; ++k) {
-      if (!detail::is_finite(dp(k)) || !detail::is_finite(ddp(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(dp(k)) || !daectl::is_finite(ddp(k))) return KinematicStatus::kNotFinite;
     }
     Coordinates s;
     s << out.theta, p;

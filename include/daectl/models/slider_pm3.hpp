@@ -106,45 +106,11 @@
 #include <type_traits>
 
 #include "daectl/core/status.hpp"
+#include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
 
 namespace daectl::models {
 
-namespace slider_pm3_detail {
-
-template <class T>
-bool is_finite(const T& x) {
-  return std::isfinite(daectl::scalar_value(x));
-}
-
-/// double -> AutoDiff keeps zero derivatives; AutoDiff -> double drops them.
-template <class To, class From>
-To scalar_cast(const From& x) {
-  if constexpr (std::is_constructible_v<To, const From&>) {
-    return To(x);
-  } else {
-    return To(daectl::scalar_value(x));
-  }
-}
-
-inline std::string format_number(double x) {
-  std::ostringstream os;
-  os.precision(10);
-  os << x;
-  return os.str();
-}
-
-template <class Vec>
-std::string format_vector(const Vec& v) {
-  std::string out = "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += format_number(daectl::scalar_value(v(i)));
-  }
-  return out + ")";
-}
-
-}  // namespace slider_pm3_detail
 
 /// Parameters of the slider PKM (redundant-slider-pkm.md §4.5). Arrays are indexed by chain
 /// (legs, offsets: 0..2 = chains 1..3) or by slider (0..3 = sliders 1..4).
@@ -168,7 +134,7 @@ struct SliderPm3Params {
   /// positive definite everywhere (M = diag(m_p, m_p, I_p) + positive semidefinite terms).
   void validate() const {
     auto fail = [](const std::string& field, double value, const char* why) {
-      throw std::invalid_argument("SliderPm3Params." + field + " = " + slider_pm3_detail::format_number(value) +
+      throw std::invalid_argument("SliderPm3Params." + field + " = " + daectl::format_number(value) +
                                   ": " + why);
     };
     auto positive = [&](const std::string& field, const Scalar& v) {
@@ -207,7 +173,7 @@ struct SliderPm3Params {
   SliderPm3Params with_inertia_scale(double factor) const {
     if (!(std::isfinite(factor) && factor > 0.0)) {
       throw std::invalid_argument("SliderPm3Params::with_inertia_scale: factor = " +
-                                  slider_pm3_detail::format_number(factor) + ": must be positive and finite");
+                                  daectl::format_number(factor) + ": must be positive and finite");
     }
     SliderPm3Params p = *this;
     p.platform_mass = platform_mass * factor;
@@ -220,7 +186,7 @@ struct SliderPm3Params {
   /// The same parameters on scalar type T.
   template <class T>
   SliderPm3Params<T> cast() const {
-    using slider_pm3_detail::scalar_cast;
+    using daectl::scalar_cast;
     SliderPm3Params<T> p;
     p.platform_mass = scalar_cast<T>(platform_mass);
     p.platform_inertia = scalar_cast<T>(platform_inertia);
@@ -532,7 +498,7 @@ class SliderPm3 {
     qa.setConstant(nan);
     leg = -1;
     for (int k = 0; k < 3; ++k) {
-      if (!slider_pm3_detail::is_finite(q(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(q(k))) return KinematicStatus::kNotFinite;
     }
     const Terms t = terms(q);
     const KinematicStatus worst = legs_status(t, leg, info);
@@ -578,7 +544,7 @@ class SliderPm3 {
   KinematicStatus singularity_impl(const Coordinates& q, int& leg, double& info) const noexcept {
     leg = -1;
     for (int k = 0; k < 3; ++k) {
-      if (!slider_pm3_detail::is_finite(q(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(q(k))) return KinematicStatus::kNotFinite;
     }
     const Terms t = terms(q);
     const KinematicStatus legs = legs_status(t, leg, info);
@@ -595,14 +561,14 @@ class SliderPm3 {
     const KinematicStatus st = singularity_impl(q, leg, info);
     if (st != KinematicStatus::kOk) return st;
     for (int k = 0; k < 3; ++k) {
-      if (!slider_pm3_detail::is_finite(tau(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(tau(k))) return KinematicStatus::kNotFinite;
     }
     const Matrix43 j = actuator_jacobian(q);
     const Matrix3 jtj = j.transpose() * j;
     const Coordinates x = solve3(jtj, tau);
     forces = j * x;
     for (int k = 0; k < 4; ++k) {
-      if (!slider_pm3_detail::is_finite(forces(k))) return KinematicStatus::kNotFinite;
+      if (!daectl::is_finite(forces(k))) return KinematicStatus::kNotFinite;
     }
     return KinematicStatus::kOk;
   }
@@ -626,7 +592,7 @@ class SliderPm3 {
 
   [[noreturn]] void throw_kinematic_error(const char* where, const Coordinates& q, KinematicStatus st, int leg,
                                           double info) const {
-    using slider_pm3_detail::format_number;
+    using daectl::format_number;
     std::string why;
     const std::string n = std::to_string(leg + 1);
     if (st == KinematicStatus::kUnreachable) {
@@ -645,7 +611,7 @@ class SliderPm3 {
     } else {
       why = std::string(to_string(st));
     }
-    throw std::domain_error(std::string(where) + ": q = (y, z, beta) = " + slider_pm3_detail::format_vector(q) +
+    throw std::domain_error(std::string(where) + ": q = (y, z, beta) = " + daectl::format_vector(q) +
                             ": " + why);
   }
 
