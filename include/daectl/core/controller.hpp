@@ -13,7 +13,9 @@
 /// | `compute(t, y, x)` | every sample (sampled) or every residual evaluation (continuous) | `noexcept`, no heap |
 /// | `advance_state(t, Ts, y, x)` | sampled mode, after the input of [t, t+Ts) is computed | `noexcept`, no heap; advances x to t+Ts with u held |
 /// | `state_derivative(t, y, x)` | continuous mode only (optional member) | `noexcept`, smooth in (y, x) |
+/// | `compute_and_state_derivative(t, y, x)` | optional, continuous mode | both results from one evaluation (`ControlAndRate`) |
 /// | `describe_failure(t, y, x)` | optional; after a failed `compute` | returns a std::string for the error message |
+/// | `kFeedsThroughMultipliers` | optional `static constexpr bool` | the control reads λ; the sampled loop then solves λ_k = Λ(q_k, v_k, u(λ_k)) with the plant's KKT system before holding u_k |
 ///
 /// When `compute` fails it returns a non-kOk status (and u = 0); the simulator does not hold
 /// the previous input but stops with a `SimulationError` naming the time and the reason.
@@ -43,6 +45,24 @@ struct ControlOutput {
   Vector<double, NU> u = Vector<double, NU>::Zero();
   ControlStatus status = ControlStatus::kOk;
 };
+
+/// The output and the state derivative of a continuous controller from one evaluation.
+template <int NU, int NC>
+struct ControlAndRate {
+  ControlOutput<NU> control;
+  Vector<double, NC> state_rate = Vector<double, NC>::Zero();
+};
+
+/// True for a controller whose output depends on the measured multipliers within the same
+/// instant (a force controller on a rigid contact).
+template <class C>
+constexpr bool feeds_through_multipliers() {
+  if constexpr (requires { C::kFeedsThroughMultipliers; }) {
+    return C::kFeedsThroughMultipliers;
+  } else {
+    return false;
+  }
+}
 
 // clang-format off
 template <class C, int N, int M, int NU>

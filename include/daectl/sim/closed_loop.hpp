@@ -246,13 +246,27 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
       const Vector<double, n> q = (k == 0) ? y.template segment<n>(0).eval() : stepper.y().template segment<n>(0).eval();
       const Vector<double, n> v = (k == 0) ? y.template segment<n>(n).eval() : stepper.y().template segment<n>(n).eval();
       typename System::Measurement meas = (k == 0) ? System::measurement(y) : System::measurement(stepper.y());
-      const ControlOutput<nu> control = controller.compute(tk, meas, xc);
-      if (control.status != ControlStatus::kOk) detail::throw_control_failure(controller, tk, control.status, meas, xc);
       System& sys = stepper.system();
       const Vector<double, nu> u_before = sys.held_input();
       const Vector<double, n> d_before = sys.held_force();
-      sys.set_held_input(control.u);
       if (has_noise) sys.set_held_force(disturbances.noise.draw());
+      if constexpr (feeds_through_multipliers<Controller>() && m > 0) {
+        // λ_k consistent with u_k = U(λ_k) on the plant (arm-on-wall.md §9.1).
+        const detail::KktFactor<Model> kkt(plant, q);
+        const Vector<double, n> d_now = sys.disturbance(tk);
+        const bool converged = solve_multiplier_loop(meas.lambda, [&](const Vector<double, m>& trial) {
+          typename System::Measurement mt = meas;
+          mt.lambda = trial;
+          const Vector<double, n> f = plant.input_matrix(q) * controller.compute(tk, mt, xc).u + d_now;
+          return Vector<double, m>(kkt.solve(plant, q, v, f).template tail<m>());
+        });
+        if (!converged || !kkt.ok) {
+          throw SimulationError(tk, "the contact-force/control loop did not converge at t = " + std::to_string(tk) + " s");
+        }
+      }
+      const ControlOutput<nu> control = controller.compute(tk, meas, xc);
+      if (control.status != ControlStatus::kOk) detail::throw_control_failure(controller, tk, control.status, meas, xc);
+      sys.set_held_input(control.u);
       // Without support for the history shift (another SUNDIALS major version) re-initialize.
       const RestartPolicy restart = (settings.restart == RestartPolicy::kShiftHistory && !IdaStepper<System>::kHistoryShiftSupported)
                                         ? RestartPolicy::kReinitialize

@@ -175,6 +175,29 @@ struct KktFactor {
 };
 }  // namespace detail
 
+/// Solves the algebraic loop λ = Λ(λ) between a controller that reads the contact force and
+/// the plant's KKT multipliers (arm-on-wall.md §9.1) by Newton's method with a
+/// central-difference Jacobian, from `lambda` (updated in place). `multipliers_for(λ)`
+/// returns Λ(λ). Returns false if it did not converge in 30 iterations.
+template <int M, class MultipliersFor>
+bool solve_multiplier_loop(Vector<double, M>& lambda, MultipliersFor&& multipliers_for) {
+  for (int iter = 0; iter < 30; ++iter) {
+    const Vector<double, M> res = multipliers_for(lambda) - lambda;
+    if (!res.allFinite()) return false;
+    if (res.cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + lambda.cwiseAbs().maxCoeff())) return true;
+    Matrix<double, M, M> jac;
+    for (int j = 0; j < M; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(lambda(j)));
+      Vector<double, M> lp = lambda, lm = lambda;
+      lp(j) += h;
+      lm(j) -= h;
+      jac.col(j) = ((multipliers_for(lp) - lp) - (multipliers_for(lm) - lm)) / (2.0 * h);
+    }
+    lambda -= Eigen::PartialPivLU<Matrix<double, M, M>>(jac).solve(res);
+  }
+  return false;
+}
+
 template <ConstrainedModel Model, class ForceOld, class ForceNew>
 InputJump<Model> input_jump(const Model& model, double t, const Vector<double, Model::kNumCoordinates>& q,
                             const Vector<double, Model::kNumCoordinates>& v, ForceOld&& force_old, ForceNew&& force_new) {
@@ -241,27 +264,19 @@ void consistent_state(const System& system, double t, const Vector<double, Syste
 
   AccelerationSolution<typename System::Model> sol = accelerations_for(y);
   if constexpr (System::kContinuousControl && m > 0) {
-    // λ = Λ(u(λ)): Newton on R(λ) = Λ(u(λ)) − λ with a central-difference Jacobian.
+    // The controller reads λ: solve λ = Λ(u(λ)) (arm-on-wall.md §9.1).
     Vector<double, m> lambda = sol.multipliers;
-    for (int iter = 0; iter < 30; ++iter) {
-      y.template segment<m>(System::kLambda) = lambda;
-      sol = accelerations_for(y);
-      const Vector<double, m> res = sol.multipliers - lambda;
-      if (res.cwiseAbs().maxCoeff() <= 1e-12 * (1.0 + lambda.cwiseAbs().maxCoeff())) break;
-      Matrix<double, m, m> jac;
-      typename System::StateVector yh = y;
-      for (int j = 0; j < m; ++j) {
-        const double h = 1e-6 * std::max(1.0, std::abs(lambda(j)));
-        yh.template segment<m>(System::kLambda) = lambda;
-        yh(System::kLambda + j) += h;
-        const Vector<double, m> rp = accelerations_for(yh).multipliers - yh.template segment<m>(System::kLambda);
-        yh(System::kLambda + j) -= 2.0 * h;
-        const Vector<double, m> rm = accelerations_for(yh).multipliers - yh.template segment<m>(System::kLambda);
-        jac.col(j) = (rp - rm) / (2.0 * h);
-      }
-      lambda -= Eigen::PartialPivLU<Matrix<double, m, m>>(jac).solve(res);
-      if (iter == 29) throw ConsistencyError("consistent initial state at t = " + std::to_string(t) + " s: the multiplier/control loop did not converge");
+    const bool converged = solve_multiplier_loop(lambda, [&](const Vector<double, m>& trial) {
+      typename System::StateVector yt = y;
+      yt.template segment<m>(System::kLambda) = trial;
+      return Vector<double, m>(accelerations_for(yt).multipliers);
+    });
+    if (!converged) {
+      throw ConsistencyError("consistent initial state at t = " + std::to_string(t) +
+                             " s: the multiplier/control loop did not converge");
     }
+    y.template segment<m>(System::kLambda) = lambda;
+    sol = accelerations_for(y);
   }
   if constexpr (m > 0) y.template segment<m>(System::kLambda) = sol.multipliers;
   yp.template segment<n>(System::kQ) = v;

@@ -35,8 +35,8 @@
 ///   model cast to that scalar (no heap). A model without `cast<T>()` gets central
 ///   differences of the whole residual instead.
 /// - continuous-controller part: the controller is double-only (style.md P2), so ∂u/∂y and
-///   ∂f_c/∂y come from central differences of the controller; this is exact enough for the
-///   Newton iteration, which only needs an approximate matrix.
+///   ∂f_c/∂y come from forward differences of the controller (one evaluation per column);
+///   this is exact enough for the Newton iteration, which only needs an approximate matrix.
 
 #include <Eigen/Core>
 #include <Eigen/LU>
@@ -162,14 +162,14 @@ class GglSystem {
   int residual(double t, const Eigen::Ref<const StateVector>& y, const Eigen::Ref<const StateVector>& yp,
                Eigen::Ref<StateVector> r) noexcept {
     try {
-      const ControlOutput<nu> control = input(t, y);
+      const ControlAndRate<nu, nc> cr = control_and_rate(t, y);
+      const ControlOutput<nu>& control = cr.control;
       if (control.status != ControlStatus::kOk) return fail(t, ResidualFailure::kControllerStatus, control.status);
       const Coordinates d = disturbance(t);
       StateVector out;
       plant_residual<double>(model_, y, yp, control.u, d, out);
       if constexpr (kContinuousControl) {
-        const Vector<double, nc> xc = y.template segment<nc>(kXc);
-        out.template segment<nc>(kXc) = yp.template segment<nc>(kXc) - controller_.state_derivative(t, measurement(y), xc);
+        out.template segment<nc>(kXc) = yp.template segment<nc>(kXc) - cr.state_rate;
       }
       if (!out.allFinite()) return fail(t, ResidualFailure::kNotFinite, ControlStatus::kOk);
       r = out;
@@ -342,33 +342,40 @@ class GglSystem {
     // r_v contains −B(q) u(y) and r_c = ẋ_c − f_c(y); the AutoDiff pass held u fixed.
     const Coordinates q = y.template segment<n>(kQ);
     const Matrix<double, n, nu> input_map = model_.input_matrix(q);
+    // Forward differences (step √ε·max(1, |y_j|), as IDA's own difference quotients): the
+    // Newton iteration only needs an approximate matrix, and this halves the controller calls.
+    const ControlAndRate<nu, nc> base = control_and_rate(t, y);
     StateVector yh = y;
     for (int j = 0; j < kSize; ++j) {
       if (j >= kMu && j < kXc) continue;  // μ enters neither u nor f_c
-      const double h = kFdStep * std::max(1.0, std::abs(y(j)));
+      const double h = kSqrtEps * std::max(1.0, std::abs(y(j)));
       yh(j) = y(j) + h;
-      const ControlOutput<nu> up = input(t, yh);
-      const Vector<double, nc> fp = controller_state_derivative(t, yh);
-      yh(j) = y(j) - h;
-      const ControlOutput<nu> um = input(t, yh);
-      const Vector<double, nc> fm = controller_state_derivative(t, yh);
+      const ControlAndRate<nu, nc> plus = control_and_rate(t, yh);
       yh(j) = y(j);
-      const Vector<double, nu> du = (up.u - um.u) / (2.0 * h);
+      const Vector<double, nu> du = (plus.control.u - base.control.u) / h;
       jac.col(j).template segment<n>(kV) -= input_map * du;
-      if constexpr (nc > 0) jac.col(j).template segment<nc>(kXc) -= (fp - fm) / (2.0 * h);
+      if constexpr (nc > 0) jac.col(j).template segment<nc>(kXc) -= (plus.state_rate - base.state_rate) / h;
     }
     if constexpr (nc > 0) jac.template block<nc, nc>(kXc, kXc).diagonal().array() += cj;
   }
 
-  [[nodiscard]] Vector<double, nc> controller_state_derivative(double t, const Eigen::Ref<const StateVector>& y) const noexcept {
-    if constexpr (nc > 0) {
+  /// The input and the controller-state derivative at (t, y), with one evaluation of the law
+  /// when the controller offers `compute_and_state_derivative`.
+  [[nodiscard]] ControlAndRate<nu, nc> control_and_rate(double t, const Eigen::Ref<const StateVector>& y) const noexcept {
+    ControlAndRate<nu, nc> out;
+    if constexpr (kContinuousControl) {
       const Vector<double, nc> xc = y.template segment<nc>(kXc);
-      return controller_.state_derivative(t, measurement(y), xc);
+      const Measurement meas = measurement(y);
+      if constexpr (requires { { controller_.compute_and_state_derivative(t, meas, xc) } -> std::same_as<ControlAndRate<nu, nc>>; }) {
+        out = controller_.compute_and_state_derivative(t, meas, xc);
+      } else {
+        out.control = controller_.compute(t, meas, xc);
+        out.state_rate = controller_.state_derivative(t, meas, xc);
+      }
     } else {
-      (void)t;
-      (void)y;
-      return Vector<double, nc>{};
+      out.control = input(t, y);
     }
+    return out;
   }
 
   int fail(double t, ResidualFailure why, ControlStatus status) noexcept {
@@ -378,7 +385,8 @@ class GglSystem {
     return 1;  // recoverable: IDA retries with a smaller step, then reports the failure
   }
 
-  static constexpr double kFdStep = 6.0554544523933429e-06;  // cbrt(machine epsilon)
+  static constexpr double kFdStep = 6.0554544523933429e-06;   // cbrt(machine epsilon), central differences
+  static constexpr double kSqrtEps = 1.4901161193847656e-08;  // sqrt(machine epsilon), forward differences
 
   Model model_;
   Controller controller_;
