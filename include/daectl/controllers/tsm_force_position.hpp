@@ -1,0 +1,320 @@
+#pragma once
+/// \file
+/// Dynamical terminal sliding-mode position/force controller of Parra-Vega, Rodríguez-Ángeles
+/// and Hirzinger for the two-link arm on a rigid surface (arm-on-wall.md §5–§6, PV2001
+/// eqs. 8–31).
+///
+/// Orthogonal partition q = [q_D; q_I] (one dependent joint D, chosen by the gains):
+/// \f[ \Omega = -J_{\varphi I}/J_{\varphi D},\quad Q: Q_D = \Omega,\ Q_I = 1,\quad J_\varphi Q = 0. \f]
+/// Surfaces (Δq_I = q_I − q_dI, ΔF = ∫(λ − λ_d)):
+/// \f[ S_p = \Delta\dot q_I + \alpha\,\mathrm{sig}^r(\Delta q_I),\quad S_{qp} = S_p - S_{dp},
+///     S_{vp} = S_{qp} + K_1\sigma_p,\quad S_{qF} = \Delta F - S_{dF},\ S_{vF} = S_{qF} + K_2\sigma_F \f]
+/// with the O4 desired surfaces S_dp = S_p(t0) e^{−κ_p (t−t0)}, S_dF = S_F(t0) e^{−κ_F (t−t0)}
+/// (no reaching phase: S_qp(t0) = S_qF(t0) = 0). Nominal reference and control (§6.4–§6.6):
+/// \f[ \dot q_r = Q[\dot q_{dI} - \alpha\,\mathrm{sig}^r(\Delta q_I) + S_{dp} - K_1\sigma_p]
+///              + \beta J_\varphi^T[\Delta F - S_{dF} + K_2\sigma_F],\qquad S = \dot q - \dot q_r, \f]
+/// \f[ U = Y_c\hat\Theta - K_d\,\mathrm{sig}^c(S) - Y_c\Theta^*\mathrm{sat}_\varepsilon(Y_c^T S)
+///        + J_\varphi^{T+}[-\lambda_d + \eta\,\mathrm{sig}^d(S_{vF}) - \dot S_{dF} + K_2\tanh(\mu S_{qF})] \f]
+/// with Y_c = Y(q, q̇, q̇_r, q̈_cont) and q̈_cont of §6.5, which contains the measured contact
+/// force λ (the algebraic loop of §9.1: solved by IDA in continuous mode).
+///
+/// State layout (kNumStates = 5):
+///
+/// | index | symbol | unit |
+/// |---|---|---|
+/// | 0 | σ_p, σ̇_p = tanh(k_σ S_qp) (or sgn) | rad |
+/// | 1 | σ_F, σ̇_F = tanh(k_σ S_qF) (or sgn) | N·m²·s |
+/// | 2 | ΔF, its derivative λ − λ_d | N·m²·s |
+/// | 3 | S_p(t0), latched (zero derivative) | rad/s |
+/// | 4 | S_F(t0), latched (zero derivative) | N·m²·s |
+///
+/// Gains: Set C of arm-on-wall.md §8 by default (continuous closed loop); Set S (sampled at
+/// 1 ms) is Set C with K_d = 100. Θ̂ = 1.1 Θ, Θ* = 0.1 |Θ| (the nominal reading, default) or
+/// Θ̂ = 0, Θ* = 1.1 |Θ| (the literal reading). With the smooth σ̇ (tanh) the law is C¹ away
+/// from S = 0 and may run inside the residual; sig^c has an unbounded slope at 0, which caps
+/// the usable sampling period (§9.4).
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "daectl/core/controller.hpp"
+#include "daectl/core/scalar.hpp"
+#include "daectl/core/status.hpp"
+#include "daectl/core/types.hpp"
+#include "daectl/models/planar_arm.hpp"
+#include "daectl/models/planar_surface.hpp"
+#include "daectl/trajectories/wall_trajectory.hpp"
+
+namespace daectl::controllers {
+
+enum class ParameterEstimate {
+  kNominal,  ///< Θ̂ = 1.1 Θ, Θ* = 0.1 |Θ| (default)
+  kLiteral,  ///< Θ̂ = 0, Θ* = 1.1 |Θ| (the robust term alone)
+};
+
+struct TsmForcePositionGains {
+  Vector<double, 2> kd{350.0, 350.0};  ///< K_d [N·m/(rad/s)^c] [source: Table II]
+  double k1 = 15.0;                    ///< [source, likely]
+  double k2 = 5.0;                     ///< [choice]
+  double alpha = 5.0;                  ///< [choice]
+  double beta = 0.05;                  ///< [choice]
+  double eta = 5.0;                    ///< [choice]
+  double r = 11.0 / 13.0;              ///< position terminal exponent, (1/2, 1) [choice]
+  double c = 13.0 / 15.0;              ///< exponent of sig^c(S), (1/2, 1) [choice]
+  double d = 13.0 / 15.0;              ///< exponent of sig^d(S_vF), (1/2, 1) [choice]
+  double kappa_p = 20.0;               ///< O4 decay of S_dp [1/s] [choice]
+  double kappa_f = 20.0;               ///< O4 decay of S_dF [1/s] [choice]
+  double epsilon = 0.1;                ///< sat widths ε_i (all seven) [choice]
+  double mu = 20.0;                    ///< tanh_μ slope [choice]
+  double sigma_slope = 1e3;            ///< k_σ of σ̇ = tanh(k_σ S_q); +inf: sgn [choice]
+  int dependent_joint = 1;             ///< 0 shoulder, 1 elbow [choice]
+  ParameterEstimate estimate = ParameterEstimate::kNominal;
+
+  /// Set S of §8: Set C with K_d = 100 for the sampled loop at Ts = 1 ms.
+  static TsmForcePositionGains sampled_set() {
+    TsmForcePositionGains g;
+    g.kd = Vector<double, 2>(100.0, 100.0);
+    return g;
+  }
+
+  void validate() const {
+    auto bad = [](const std::string& field, double v, const char* why) {
+      throw std::invalid_argument("TsmForcePositionGains." + field + " = " + format_number(v) + ": " + why);
+    };
+    auto positive = [&](const std::string& field, double v) {
+      if (!(std::isfinite(v) && v > 0.0)) bad(field, v, "must be positive and finite");
+    };
+    for (int i = 0; i < 2; ++i) positive("kd[" + std::to_string(i) + "]", kd(i));
+    positive("k1", k1);
+    positive("k2", k2);
+    positive("alpha", alpha);
+    positive("beta", beta);
+    positive("eta", eta);
+    positive("kappa_p", kappa_p);
+    positive("kappa_f", kappa_f);
+    positive("epsilon", epsilon);
+    positive("mu", mu);
+    if (!(sigma_slope > 0.0)) bad("sigma_slope", sigma_slope, "must be positive (+inf selects sgn)");
+    auto exponent = [&](const char* field, double v) {
+      if (!(v > 0.5 && v < 1.0)) bad(field, v, "must be in (1/2, 1)");
+    };
+    exponent("r", r);
+    exponent("c", c);
+    exponent("d", d);
+    if (dependent_joint != 0 && dependent_joint != 1) bad("dependent_joint", dependent_joint, "must be 0 or 1");
+  }
+};
+
+/// Intermediate quantities of one evaluation (for tests and logging).
+struct TsmForcePositionTerms {
+  ControlStatus status = ControlStatus::kOk;
+  trajectories::ArmWallReference reference;
+  Vector<double, 2> q_basis = Vector<double, 2>::Zero();  ///< Q
+  double s_p = 0, s_dp = 0, s_qp = 0, s_vp = 0;
+  double s_f = 0, s_df = 0, s_qf = 0, s_vf = 0;
+  Vector<double, 2> qdot_r = Vector<double, 2>::Zero();
+  Vector<double, 2> qddot_cont = Vector<double, 2>::Zero();
+  Vector<double, 2> s = Vector<double, 2>::Zero();  ///< S = q̇ − q̇_r
+  Vector<double, 2> u = Vector<double, 2>::Zero();
+};
+
+class TsmForcePosition {
+ public:
+  using Arm = models::PlanarArm<2, models::InclinedWall<double>, double>;
+  static constexpr int kNumStates = 5;
+  /// The law reads the contact force of the same instant (§9.1): the sampled loop solves
+  /// λ_k = Λ(q_k, q̇_k, U(λ_k)) on the plant before holding U_k.
+  static constexpr bool kFeedsThroughMultipliers = true;
+  using State = Vector<double, 5>;
+  using Measurement = PlantMeasurement<2, 1>;
+  using Output = ControlOutput<2>;
+
+  /// `controller_model` supplies the geometry and the nominal Θ; throws on invalid gains.
+  TsmForcePosition(const Arm& controller_model, trajectories::WallTrajectory reference, TsmForcePositionGains gains = {},
+                   double start_time = 0.0)
+      : model_(controller_model), reference_(std::move(reference)), gains_(gains), t0_(start_time) {
+    gains_.validate();
+    const Vector<double, 7> theta = model_.parameter_vector();
+    if (gains_.estimate == ParameterEstimate::kNominal) {
+      theta_hat_ = 1.1 * theta;
+      theta_star_ = 0.1 * theta.cwiseAbs();
+    } else {
+      theta_hat_.setZero();
+      theta_star_ = 1.1 * theta.cwiseAbs();
+    }
+  }
+
+  /// σ = 0, ΔF = 0 and the latched S_p(t0), S_F(t0) = 0.
+  [[nodiscard]] State initial_state(double t0, const Measurement& y) const {
+    State x = State::Zero();
+    trajectories::ArmWallReference ref;
+    if (reference_.evaluate(t0, ref) != KinematicStatus::kOk) (void)reference_.at(t0);  // throws with details
+    const int i = independent();
+    const double dq = y.q(i) - ref.position(i);
+    const double ddq = y.v(i) - ref.velocity(i);
+    x(3) = ddq + gains_.alpha * sig(dq, gains_.r);
+    return x;
+  }
+
+  [[nodiscard]] TsmForcePositionTerms terms(double t, const Measurement& y, const State& x) const noexcept {
+    TsmForcePositionTerms e;
+    if (!std::isfinite(t) || !y.q.allFinite() || !y.v.allFinite() || !y.lambda.allFinite() || !x.allFinite()) {
+      e.status = ControlStatus::kNotFinite;
+      return e;
+    }
+    if (reference_.evaluate(t, e.reference) != KinematicStatus::kOk) {
+      e.status = ControlStatus::kReferenceUnavailable;
+      return e;
+    }
+    const trajectories::ArmWallReference& ref = e.reference;
+    const TsmForcePositionGains& g = gains_;
+    const int D = g.dependent_joint, I = independent();
+    const Vector<double, 2>& q = y.q;
+    const Vector<double, 2>& dq = y.v;
+    const double lambda = y.lambda(0);
+
+    // Partition (§5): J_φ, J̇_φ = (J_x q̇)ᵀ φ_XX J_x + φ_X J̇_x, Ω, Q, Q̇, J_φ^{T+}.
+    const Matrix<double, 2, 2> jx = model_.end_effector_jacobian(q);
+    const Matrix<double, 2, 2> jxd = model_.end_effector_jacobian_derivative(q, dq);
+    const Vector<double, 2> x_ee = model_.forward_kinematics(q);
+    const Matrix<double, 1, 2> grad = model_.surface().gradient(x_ee);
+    const Matrix<double, 2, 2> hess = model_.surface().hessian(x_ee);
+    const Matrix<double, 1, 2> jphi = grad * jx;
+    const Matrix<double, 1, 2> jphi_dot = (jx * dq).transpose() * hess * jx + grad * jxd;
+    if (!(std::abs(jphi(D)) > 1e-9)) {
+      e.status = ControlStatus::kSingularConfiguration;
+      return e;
+    }
+    const double omega = -jphi(I) / jphi(D);
+    const double omega_dot = -(jphi_dot(I) * jphi(D) - jphi(I) * jphi_dot(D)) / (jphi(D) * jphi(D));
+    Vector<double, 2> qb, qb_dot;
+    qb(D) = omega;
+    qb(I) = 1.0;
+    qb_dot(D) = omega_dot;
+    qb_dot(I) = 0.0;
+    e.q_basis = qb;
+    const Vector<double, 2> jphi_t = jphi.transpose();
+    const Vector<double, 2> jphi_pinv_t = jphi_t / jphi.squaredNorm();
+
+    // Errors and surfaces (§6.2–§6.3).
+    const double err = q(I) - ref.position(I);
+    const double derr = dq(I) - ref.velocity(I);
+    const double sig_r = sig(err, g.r);
+    const double sigma_p = x(0), sigma_f = x(1), delta_f = x(2);
+    const double decay_p = std::exp(-g.kappa_p * (t - t0_));
+    const double decay_f = std::exp(-g.kappa_f * (t - t0_));
+    e.s_p = derr + g.alpha * sig_r;
+    e.s_dp = x(3) * decay_p;
+    const double s_dp_dot = -g.kappa_p * e.s_dp;
+    e.s_qp = e.s_p - e.s_dp;
+    e.s_vp = e.s_qp + g.k1 * sigma_p;
+    e.s_f = delta_f;
+    e.s_df = x(4) * decay_f;
+    const double s_df_dot = -g.kappa_f * e.s_df;
+    e.s_qf = e.s_f - e.s_df;
+    e.s_vf = e.s_qf + g.k2 * sigma_f;
+
+    // Nominal reference (§6.4) and the continuous part of its derivative (§6.5).
+    const double inner_p = ref.velocity(I) - g.alpha * sig_r + e.s_dp - g.k1 * sigma_p;
+    const double inner_f = delta_f - e.s_df + g.k2 * sigma_f;
+    e.qdot_r = qb * inner_p + g.beta * jphi_t * inner_f;
+    e.s = dq - e.qdot_r;
+    // d/dt sig^r(Δq) = r |Δq|^(r−1) Δq̇, with |Δq| floored at 1e-12 (§9.3).
+    const double dsig_r = g.r * std::pow(std::max(std::abs(err), 1e-12), g.r - 1.0) * derr;
+    const double tanh_qp = std::tanh(g.mu * e.s_qp);
+    const double tanh_qf = std::tanh(g.mu * e.s_qf);
+    e.qddot_cont = qb_dot * inner_p + qb * (ref.acceleration(I) - g.alpha * dsig_r + s_dp_dot - g.k1 * tanh_qp) +
+                   g.beta * jphi_dot.transpose() * inner_f +
+                   g.beta * jphi_t * ((lambda - ref.force) - s_df_dot + g.k2 * tanh_qf);
+
+    // Control (§6.6).
+    const Matrix<double, 2, 7> yc = model_.regressor(q, dq, e.qdot_r, e.qddot_cont);
+    const Vector<double, 7> ys = yc.transpose() * e.s;
+    Vector<double, 7> sat;
+    for (int k = 0; k < 7; ++k) sat(k) = ys(k) / (std::abs(ys(k)) + g.epsilon);
+    Vector<double, 2> sig_c;
+    for (int k = 0; k < 2; ++k) sig_c(k) = g.kd(k) * sig(e.s(k), g.c);
+    e.u = yc * theta_hat_ - sig_c - yc * theta_star_.cwiseProduct(sat) +
+          jphi_pinv_t * (-ref.force + g.eta * sig(e.s_vf, g.d) - s_df_dot + g.k2 * tanh_qf);
+    if (!e.u.allFinite()) {
+      e.u.setZero();
+      e.status = ControlStatus::kNotFinite;
+    }
+    return e;
+  }
+
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
+    const TsmForcePositionTerms e = terms(t, y, x);
+    Output out;
+    out.status = e.status;
+    if (e.status == ControlStatus::kOk) out.u = e.u;
+    return out;
+  }
+
+  /// σ̇_p, σ̇_F, ΔF' = λ − λ_d, and zero for the latched values.
+  [[nodiscard]] State state_derivative(double t, const Measurement& y, const State& x) const noexcept {
+    return rates(terms(t, y, x), y);
+  }
+
+  /// compute() and state_derivative() from one evaluation of the law (continuous mode).
+  [[nodiscard]] ControlAndRate<2, kNumStates> compute_and_state_derivative(double t, const Measurement& y,
+                                                                           const State& x) const noexcept {
+    const TsmForcePositionTerms e = terms(t, y, x);
+    ControlAndRate<2, kNumStates> out;
+    out.control.status = e.status;
+    if (e.status == ControlStatus::kOk) out.control.u = e.u;
+    out.state_rate = rates(e, y);
+    return out;
+  }
+
+  /// Sampled update over [t, t + Ts] with forward Euler (the integrands held at t).
+  void advance_state(double t, double ts, const Measurement& y, State& x) const noexcept {
+    const State dx = state_derivative(t, y, x);
+    x += ts * dx;
+  }
+
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State&) const {
+    trajectories::ArmWallReference ref;
+    if (reference_.evaluate(t, ref) != KinematicStatus::kOk) {
+      try {
+        (void)reference_.at(t);
+      } catch (const std::exception& ex) {
+        return ex.what();
+      }
+    }
+    return "at q = " + format_vector(y.q) + " rad, lambda = " + format_number(y.lambda(0));
+  }
+
+  [[nodiscard]] const TsmForcePositionGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const trajectories::WallTrajectory& reference() const noexcept { return reference_; }
+
+ private:
+  [[nodiscard]] int independent() const noexcept { return 1 - gains_.dependent_joint; }
+  [[nodiscard]] State rates(const TsmForcePositionTerms& e, const Measurement& y) const noexcept {
+    State dx = State::Zero();
+    if (e.status != ControlStatus::kOk && e.status != ControlStatus::kNotFinite) return dx;
+    dx(0) = sigma_rate(e.s_qp);
+    dx(1) = sigma_rate(e.s_qf);
+    dx(2) = y.lambda(0) - e.reference.force;
+    return dx;
+  }
+  static double sig(double x, double p) noexcept { return std::copysign(std::pow(std::abs(x), p), x); }
+  [[nodiscard]] double sigma_rate(double s) const noexcept {
+    if (std::isinf(gains_.sigma_slope)) return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0);
+    return std::tanh(gains_.sigma_slope * s);
+  }
+
+  Arm model_;
+  trajectories::WallTrajectory reference_;
+  TsmForcePositionGains gains_;
+  double t0_;
+  Vector<double, 7> theta_hat_ = Vector<double, 7>::Zero();
+  Vector<double, 7> theta_star_ = Vector<double, 7>::Zero();
+};
+
+}  // namespace daectl::controllers

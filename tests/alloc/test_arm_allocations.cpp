@@ -1,0 +1,66 @@
+// The arm's force/position controller computes without heap allocation (issue 3), and so does
+// the sampled loop with the contact-force/control fixed point solved at every sample.
+#include <gtest/gtest.h>
+
+#include "daectl/controllers/tsm_force_position.hpp"
+#include "daectl/sim/closed_loop.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace {
+
+using daectl::Vector;
+using daectl::controllers::TsmForcePosition;
+
+TEST(ArmAllocations, ComputeAndStateDerivativeAllocateNothing) {
+  const TsmForcePosition::Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  const TsmForcePosition c(arm, ref);
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + Vector<double, 2>(-0.03, 0.03));
+  y.v.setZero();
+  y.lambda(0) = 19.0;
+  TsmForcePosition::State x = c.initial_state(0.0, y);
+  (void)c.compute(0.01, y, x);  // warm-up
+  {
+    daectl::testing::AllocationGuard guard;
+    const auto out = c.compute(0.01, y, x);
+    const auto dx = c.state_derivative(0.01, y, x);
+    c.advance_state(0.01, 1e-3, y, x);
+    daectl::testing::do_not_optimize(&out);
+    daectl::testing::do_not_optimize(&dx);
+  }
+  daectl::testing::ScopedAllocationCounter control;
+  auto* p = new double(1.0);
+  daectl::testing::do_not_optimize(p);
+  delete p;
+  EXPECT_GT(control.count(), 0u) << "positive control";
+}
+
+TEST(ArmAllocations, SampledLoopWithForceFixedPointAllocatesNothingPerSample) {
+  const TsmForcePosition::Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  const TsmForcePosition c(arm, ref, daectl::controllers::TsmForcePositionGains::sampled_set());
+  const Vector<double, 2> q0 = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(0.804), std::sin(0.804)));
+  daectl::sim::LoopSettings s;
+  s.duration = 0.2;
+  s.ida.relative_tolerance = 1e-8;
+  s.tolerances.multiplier = 1e-4;
+  s.tolerances.correction = 1e-4;
+  std::size_t start = 0, count = 0;
+  bool armed = false;
+  (void)daectl::sim::simulate(arm, c, q0, Vector<double, 2>::Zero(), {}, s, [&](const auto& sample) {
+    if (sample.index == 20) {
+      start = daectl::testing::alloc_detail::thread_count();
+      daectl::testing::alloc_detail::arm(+1);
+      armed = true;
+    } else if (sample.index == 180 && armed) {
+      daectl::testing::alloc_detail::arm(-1);
+      count = daectl::testing::alloc_detail::thread_count() - start;
+      armed = false;
+    }
+  });
+  if (armed) daectl::testing::alloc_detail::arm(-1);
+  EXPECT_EQ(count, 0u);
+}
+
+}  // namespace
