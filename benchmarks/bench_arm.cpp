@@ -42,6 +42,7 @@ void BM_ArmOnWallTenSeconds(benchmark::State& state) {
   daectl::sim::LoopSettings s;
   s.duration = 10.0;
   s.mode = sampled ? daectl::sim::ControllerMode::kSampled : daectl::sim::ControllerMode::kContinuous;
+  s.restart = daectl::sim::RestartPolicy::kReinitialize;  // see ida-sampled-loops.md, Limits
   s.ida.relative_tolerance = 1e-9;
   s.ida.initial_step = 1e-7;
   s.ida.max_steps_per_call = 100000;

@@ -2,7 +2,7 @@
 // prints the metrics table and writes one CSV per controller plus the metrics as CSV.
 #include <iostream>
 
-#include "common/delta_main.hpp"
+#include "common/program.hpp"
 #include "common/delta_scenario.hpp"
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"

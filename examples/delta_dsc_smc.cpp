@@ -2,7 +2,7 @@
 // and prints the metrics.
 #include <iostream>
 
-#include "common/delta_main.hpp"
+#include "common/program.hpp"
 #include "common/delta_scenario.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
 

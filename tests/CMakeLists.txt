@@ -175,7 +175,7 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
   set_tests_properties(regression.delta_compare_metrics PROPERTIES LABELS regression TIMEOUT 300)
 
   set(_expect_exit "${CMAKE_CURRENT_SOURCE_DIR}/regression/expect_exit.cmake")
-  foreach(_example delta_compare delta_backstepping delta_dsc_smc)
+  foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position)
     add_test(NAME example.${_example}.help
       COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}> "-DARGS=--help" -DEXPECT_EXIT=0
               "-DEXPECT_STDOUT=usage: ${_example}" -P "${_expect_exit}")

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "common/program.hpp"
 #include "daectl/io/csv_writer.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
@@ -320,25 +321,6 @@ inline void write_delta_metrics_csv(const std::string& path, const std::vector<D
     csv.write_row(row);
   }
   csv.commit();
-}
-
-/// Creates the output directory; prints the reason and returns false when it cannot.
-inline bool prepare_output_directory(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) {
-    std::cerr << "error: cannot create output directory '" << dir << "': " << ec.message() << "\n";
-    return false;
-  }
-  const std::filesystem::path probe = std::filesystem::path(dir) / ".daectl_write_probe";
-  std::FILE* f = std::fopen(probe.string().c_str(), "w");
-  if (f == nullptr) {
-    std::cerr << "error: output directory '" << dir << "' is not writable\n";
-    return false;
-  }
-  std::fclose(f);
-  std::filesystem::remove(probe, ec);
-  return true;
 }
 
 }  // namespace daectl::examples

@@ -39,6 +39,8 @@ ArmRun run_arm(const TsmForcePositionGains& gains, double duration,
   s.duration = duration;
   s.sample_period = 1e-3;
   s.mode = mode;
+  // The sampled arm loop is validated with re-initialization only (ida-sampled-loops.md, Limits).
+  s.restart = daectl::sim::RestartPolicy::kReinitialize;
   s.ida.relative_tolerance = 1e-9;
   s.ida.initial_step = 1e-7;
   s.ida.max_steps_per_call = 100000;

@@ -1,0 +1,202 @@
+// The two-link arm sliding on the inclined wall under terminal-sliding position/force control
+// (arm-on-wall.md): the default scenario and its variants (parameter estimate, continuous or
+// sampled controller, with or without the sinusoidal joint perturbation). Prints a metrics
+// table and writes one CSV per variant (docs/arm-force-position.md).
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/cli.hpp"
+#include "common/program.hpp"
+#include "daectl/controllers/tsm_force_position.hpp"
+#include "daectl/io/csv_writer.hpp"
+#include "daectl/sim/closed_loop.hpp"
+#include "daectl/sim/metrics.hpp"
+
+namespace {
+
+using namespace daectl;
+using controllers::TsmForcePosition;
+using controllers::TsmForcePositionGains;
+using Arm = TsmForcePosition::Arm;
+
+struct Options {
+  std::string out = "out";
+  double duration = 10.0;
+  std::uint64_t seed = 1;
+  double noise = 0.0;         // white-noise joint torque σ [N·m], held per sample
+  double mismatch = 0.0;      // plant masses and inertias × (1 + mismatch)
+  double perturbation = 10.0; // amplitude p0 of P = p0 sin t on both joints [N·m] [choice]
+  double sample_period = 1e-3;
+};
+
+struct Variant {
+  std::string name;
+  bool sampled;
+  controllers::ParameterEstimate estimate;
+  bool perturbed;
+};
+
+struct Metrics {
+  std::string name;
+  double max_x = 0, rms_x = 0, max_f = 0, rms_f = 0, settle_1e6 = 0, rms_u = 0, max_u = 0, chatter = 0, residual = 0;
+  sim::IdaStatistics ida{};
+  double us_per_ms = 0;
+};
+
+Arm plant_arm(double mismatch) {
+  models::PlanarArmParams<2> p = models::PlanarArmParams<2>::two_link_paper();
+  p.link_mass *= 1.0 + mismatch;
+  p.com_inertia *= 1.0 + mismatch;
+  return Arm(p);
+}
+
+Metrics run(const Variant& v, const Options& o) {
+  const Arm model;  // the controller's nominal model (Table I)
+  const Arm plant = plant_arm(o.mismatch);
+  const trajectories::WallTrajectory reference(model);
+  const TsmForcePositionGains gains = [&] {
+    TsmForcePositionGains g = v.sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{};
+    g.estimate = v.estimate;
+    return g;
+  }();
+  const TsmForcePosition controller(model, reference, gains);
+  const double theta_w = model.surface().slope_angle();
+  const Vector<double, 2> x0 =
+      reference.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(theta_w), std::sin(theta_w));
+  const Vector<double, 2> q0 = plant.inverse_kinematics(x0);
+
+  sim::LoopSettings s;
+  s.duration = o.duration;
+  s.sample_period = o.sample_period;
+  s.mode = v.sampled ? sim::ControllerMode::kSampled : sim::ControllerMode::kContinuous;
+  // Re-initialize at every sample: on this loop the history shift is not reliable (it lets
+  // force errors of ≈ 1 through around t ≈ 5 s that re-initialization does not show;
+  // docs/ida-sampled-loops.md, "Limits").
+  s.restart = sim::RestartPolicy::kReinitialize;
+  s.ida.initial_step = 1e-7;
+  s.ida.relative_tolerance = 1e-9;
+  s.ida.max_steps_per_call = 100000;
+  s.tolerances.position = 1e-11;
+  s.tolerances.velocity = 1e-9;
+  s.tolerances.multiplier = 1e-5;  // λ ≈ 20 N·m²
+  s.tolerances.correction = 1e-5;
+  s.tolerances.controller_state = 1e-9;
+  sim::Disturbances<2> d;
+  if (v.perturbed) d.smooth.add(Vector<double, 2>::Constant(o.perturbation), 1.0);
+  if (o.noise > 0.0) d.noise = sim::WhiteNoise<2>(Vector<double, 2>::Constant(o.noise), o.seed);
+
+  const std::string path = (std::filesystem::path(o.out) / ("arm_force_position_" + v.name + ".csv")).string();
+  io::CsvWriter csv(path, {"t", "q1", "q2", "dq1", "dq2", "x", "y", "x_d", "y_d", "lambda", "lambda_d", "u1", "u2", "phi",
+                           "contact_force_n"});
+  sim::RmsMax ex, ef, eu;
+  sim::SettlingTime settle(1e-6, 0.0);
+  sim::TotalVariation<2> tv;
+  const auto result = sim::simulate(plant, controller, q0, Vector<double, 2>::Zero(), d, s, [&](const auto& smp) {
+    const trajectories::ArmWallReference ref = reference.at(smp.t);
+    const Vector<double, 2> x = plant.forward_kinematics(smp.q);
+    const double e_x = (x - ref.cartesian).norm();
+    const double e_f = smp.lambda(0) - ref.force;
+    if (smp.t >= 2.0 - 1e-12) {
+      ex.add(e_x);
+      ef.add(e_f);
+    }
+    settle.add(smp.t, e_x, smp.t + o.sample_period);
+    eu.add(smp.u(0));
+    eu.add(smp.u(1));
+    tv.add(smp.t, smp.u);
+    // The normal force on the wall [N]: λ / (J_φ J_φᵀ) (planar-arm-model.md).
+    const double jj = plant.constraint_jacobian(smp.q).squaredNorm();
+    csv.write_row({smp.t, smp.q(0), smp.q(1), smp.v(0), smp.v(1), x(0), x(1), ref.cartesian(0), ref.cartesian(1),
+                   smp.lambda(0), ref.force, smp.u(0), smp.u(1), smp.constraint_residual, smp.lambda(0) / jj});
+  });
+  csv.commit();
+  Metrics m;
+  m.name = v.name;
+  m.max_x = ex.max();
+  m.rms_x = ex.rms();
+  m.max_f = ef.max();
+  m.rms_f = ef.rms();
+  m.settle_1e6 = settle.time();
+  m.rms_u = eu.rms();
+  m.max_u = eu.max();
+  m.chatter = tv.per_second();
+  m.residual = result.max_constraint_residual;
+  m.ida = result.ida;
+  m.us_per_ms = result.microseconds_per_sample() * (1e-3 / o.sample_period);
+  return m;
+}
+
+void print_table(const std::vector<Metrics>& runs, const Options& o) {
+  std::cout << "Two-link arm on the inclined wall, " << o.duration << " s, Ts = " << o.sample_period * 1e3
+            << " ms, perturbation p0 = " << o.perturbation << " N m (variants marked 'pert'), noise sigma = " << o.noise
+            << " N m, mismatch " << o.mismatch << "\nerrors 'after' are over t >= 2 s; lambda in N m^2\n\n";
+  const std::vector<std::string> names = {"max_cartesian_error_m", "rms_cartesian_error_m", "max_force_error", "rms_force_error",
+                                          "time_below_1e-6_m_s", "rms_torque_Nm", "max_torque_Nm", "chattering_index_Nm_per_s",
+                                          "max_constraint_residual_m", "ida_steps", "ida_residual_evals",
+                                          "ida_jacobian_evals", "ida_error_test_failures", "us_per_simulated_ms"};
+  std::cout << std::left << std::setw(28) << "metric";
+  for (const auto& r : runs) std::cout << std::right << std::setw(20) << r.name;
+  std::cout << "\n";
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    std::cout << std::left << std::setw(28) << names[i];
+    for (const auto& r : runs) {
+      const double values[] = {r.max_x, r.rms_x, r.max_f, r.rms_f, r.settle_1e6, r.rms_u, r.max_u, r.chatter, r.residual,
+                               double(r.ida.steps), double(r.ida.residual_evaluations), double(r.ida.jacobian_evaluations),
+                               double(r.ida.error_test_failures), r.us_per_ms};
+      std::ostringstream cell;
+      cell << std::setprecision(4) << values[i];
+      std::cout << std::right << std::setw(20) << cell.str();
+    }
+    std::cout << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  examples::OptionParser parser("arm_force_position",
+                                "Simulates the two-link arm sliding on the inclined wall under terminal-sliding\n"
+                                "position/force control: continuous and sampled controller, nominal and robust-only\n"
+                                "parameter estimate, with and without the sinusoidal joint perturbation. Writes\n"
+                                "arm_force_position_<variant>.csv to --out and prints the metrics table.");
+  parser.add("out", "DIR", "output directory for the CSV files", &o.out);
+  parser.add("duration", "SECONDS", "simulated time", &o.duration);
+  parser.add("seed", "N", "seed of the white-noise disturbance", &o.seed);
+  parser.add("noise", "NM", "white-noise joint torque sigma [N m], held per sample", &o.noise);
+  parser.add("mismatch", "FRACTION", "plant masses and inertias scaled by 1 + FRACTION", &o.mismatch);
+  parser.add("perturbation", "NM", "amplitude p0 of the joint perturbation p0 sin t in the 'pert' variants", &o.perturbation);
+  parser.add("sample-period", "SECONDS", "control sample period", &o.sample_period);
+  parser.parse_or_exit(argc, argv);
+  auto usage_error = [&](const std::string& msg) {
+    std::cerr << "arm_force_position: error: " << msg << "\n\n";
+    parser.print_usage(std::cerr);
+    std::exit(2);
+  };
+  if (!(o.duration > 0.0)) usage_error("--duration must be positive");
+  if (!(o.sample_period > 0.0)) usage_error("--sample-period must be positive");
+  if (!(o.noise >= 0.0)) usage_error("--noise must be non-negative");
+  if (!(o.mismatch > -1.0)) usage_error("--mismatch must be greater than -1");
+  const double samples = o.duration / o.sample_period;
+  if (std::abs(samples - std::round(samples)) > 1e-9 * samples) usage_error("--duration must be a whole number of sample periods");
+  if (!examples::prepare_output_directory(o.out)) return 1;
+  return examples::run_reporting_errors("arm_force_position", o.out, [&] {
+    const std::vector<Variant> variants = {
+        {"continuous", false, controllers::ParameterEstimate::kNominal, false},
+        {"continuous_robust", false, controllers::ParameterEstimate::kLiteral, false},
+        {"continuous_pert", false, controllers::ParameterEstimate::kNominal, true},
+        {"sampled", true, controllers::ParameterEstimate::kNominal, false},
+        {"sampled_pert", true, controllers::ParameterEstimate::kNominal, true},
+    };
+    std::vector<Metrics> runs;
+    for (const Variant& v : variants) runs.push_back(run(v, o));
+    print_table(runs, o);
+    std::cout << "\nwrote " << o.out << "/arm_force_position_{continuous,continuous_robust,continuous_pert,sampled,sampled_pert}.csv\n";
+  });
+}
