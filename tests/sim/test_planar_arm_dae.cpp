@@ -21,6 +21,7 @@
 #include "daectl/sim/ggl_system.hpp"
 #include "daectl/sim/ida_stepper.hpp"
 #include "tests/support/eigen_testing.hpp"
+#include "tests/support/dae_testing.hpp"
 
 namespace {
 
@@ -348,17 +349,7 @@ TYPED_TEST(PlanarArmDae, AutoDiffIterationMatrixMatchesFiniteDifferences) {
   const double cj = 300.0;
   typename System::JacobianMatrix jac, fd;
   ASSERT_EQ(system.jacobian(0.0, cj, y, yp, jac), 0);
-  for (int j = 0; j < System::kSize; ++j) {
-    const double h = 1e-6;
-    typename System::StateVector yh = y, yph = yp, rp, rm;
-    yh(j) += h;
-    yph(j) += cj * h;
-    ASSERT_EQ(system.residual(0.0, yh, yph, rp), 0);
-    yh(j) -= 2 * h;
-    yph(j) -= 2 * cj * h;
-    ASSERT_EQ(system.residual(0.0, yh, yph, rm), 0);
-    fd.col(j) = (rp - rm) / (2 * h);
-  }
+  ASSERT_TRUE(daectl::testing::finite_difference_iteration_matrix(system, 0.0, cj, y, yp, fd));
   EXPECT_EIGEN_NEAR(jac, fd, 1e-6, 1e-7);
 }
 

@@ -14,6 +14,7 @@
 #include "daectl/sim/ggl_system.hpp"
 #include "daectl/sim/ida_stepper.hpp"
 #include "tests/support/eigen_testing.hpp"
+#include "tests/support/dae_testing.hpp"
 
 namespace {
 
@@ -169,18 +170,7 @@ TEST(SliderPm3Passive, AutoDiffIterationMatrixMatchesFiniteDifferences) {
   System::JacobianMatrix jac;
   ASSERT_EQ(system.jacobian(0.0, cj, y, yp, jac), 0);
   System::JacobianMatrix fd;
-  for (int j = 0; j < 6; ++j) {
-    const double h = 1e-7;
-    System::StateVector yh = y, yph = yp;
-    System::StateVector rp = System::StateVector::Zero(), rm = System::StateVector::Zero();
-    yh(j) += h;
-    yph(j) += cj * h;
-    ASSERT_EQ(system.residual(0.0, yh, yph, rp), 0);
-    yh(j) -= 2 * h;
-    yph(j) -= 2 * cj * h;
-    ASSERT_EQ(system.residual(0.0, yh, yph, rm), 0);
-    fd.col(j) = (rp - rm) / (2 * h);
-  }
+  ASSERT_TRUE(daectl::testing::finite_difference_iteration_matrix(system, 0.0, cj, y, yp, fd, 1e-7));
   EXPECT_EIGEN_NEAR(jac, fd, 1e-5, 1e-7);
 }
 
