@@ -1,0 +1,164 @@
+#pragma once
+/// \file
+/// Conventional sliding-mode controller of the slider PKM, the paper's "SMC with compensator"
+/// baseline (redundant-slider-pkm.md §8 [reconstructed]: the law is not printed in Niu2015).
+///
+/// Per axis, with e = q_d − q (§5):
+/// \f[
+///   s_i = \dot e_i + \lambda_i e_i,\qquad
+///   \tau_i = M_{ii}\big[\ddot q_{di} + \lambda_i\dot e_i + k_i s_i + k_{wi}\,\mathrm{sw}(s_i)\big]
+///            + C_{ii}\dot q_i + \hat\tau_{c,i},\qquad F = J(J^TJ)^{-1}\tau,
+/// \f]
+/// so that ṡ_i = −k_i s_i − k_wi sw(s_i) − d_i on the decoupled model. sw = sgn (default, §8: a
+/// constant switching gain) or, as an option [choice], sat(s/φ) with a boundary layer φ > 0.
+/// No intermediate variables, no terminal power, no adaptation; the same λ, k, k_w and
+/// compensator as the DNTSMC by default (§8 [choice]).
+///
+/// Sampled controller only. State (kNumStates = 4): q̇ and the time of the previous sample (for
+/// the delayed-measured-acceleration input of the compensator). compute() is noexcept and
+/// allocation-free.
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_controller_support.hpp"
+#include "daectl/core/controller.hpp"
+#include "daectl/core/status.hpp"
+#include "daectl/core/types.hpp"
+#include "daectl/models/slider_pm3.hpp"
+
+namespace daectl::controllers {
+
+/// Gains of the baseline SMC (§8; defaults equal to the DNTSMC working set).
+struct PkmSmcGains {
+  Vector3d lambda{30.0, 30.0, 30.0};          ///< λ_i [1/s]
+  Vector3d k{200.0, 200.0, 200.0};            ///< k_i [1/s]
+  Vector3d switching_gain{20.0, 20.0, 20.0};  ///< k_wi [m/s², m/s², rad/s²]
+  double boundary_layer = 0.0;                ///< φ: 0 = sgn(s) [default], > 0 = sat(s/φ)
+  CompensatorAcceleration compensator_acceleration = CompensatorAcceleration::kDesired;
+
+  /// Throws std::invalid_argument naming the field, the index and the value.
+  void validate() const {
+    using pkm_detail::Sign;
+    pkm_detail::require("PkmSmcGains", "lambda", lambda, Sign::kPositive);
+    pkm_detail::require("PkmSmcGains", "k", k, Sign::kPositive);
+    pkm_detail::require("PkmSmcGains", "switching_gain", switching_gain, Sign::kNonNegative);
+    pkm_detail::require("PkmSmcGains", "boundary_layer", Vector<double, 1>(boundary_layer), Sign::kNonNegative);
+  }
+};
+
+/// Intermediate quantities of the SMC at one instant (tests, logging).
+struct PkmSmcTerms {
+  ControlStatus status = ControlStatus::kOk;
+  Vector3d desired_position = Vector3d::Zero();
+  Vector3d desired_velocity = Vector3d::Zero();
+  Vector3d desired_acceleration = Vector3d::Zero();
+  Vector3d error = Vector3d::Zero();       ///< e = q_d − q
+  Vector3d error_rate = Vector3d::Zero();  ///< ė
+  Vector3d sliding = Vector3d::Zero();     ///< s = ė + λe
+  Vector3d acceleration_command = Vector3d::Zero();
+  Vector3d tau_sliding = Vector3d::Zero();
+  Vector3d tau_compensation = Vector3d::Zero();
+  Vector3d tau = Vector3d::Zero();
+  Vector<double, 4> forces = Vector<double, 4>::Zero();
+};
+
+template <TaskReferenceGenerator Reference, TaskCompensator Compensator>
+class PkmSmc {
+ public:
+  static constexpr int kNumStates = 4;
+  using State = Vector<double, kNumStates>;
+  using Measurement = PkmMeasurement;
+  using Output = PkmOutput;
+  static constexpr int kPreviousVelocity = 0, kPreviousTime = 3;
+
+  /// Throws std::invalid_argument if the gains are invalid.
+  PkmSmc(models::SliderPm3<double> controller_model, Reference reference, Compensator compensator,
+         PkmSmcGains gains = {})
+      : model_(std::move(controller_model)),
+        reference_(std::move(reference)),
+        compensator_(std::move(compensator)),
+        gains_(gains) {
+    gains_.validate();
+  }
+
+  /// The velocity and time of t0. Throws std::domain_error on a non-finite measurement.
+  [[nodiscard]] State initial_state(double t0, const Measurement& y) const {
+    if (!std::isfinite(t0) || !y.v.allFinite() || !y.q.allFinite()) {
+      throw std::domain_error("PkmSmc::initial_state: " + describe_failure(t0, y, State::Zero()));
+    }
+    State x;
+    x << y.v, t0;
+    return x;
+  }
+
+  [[nodiscard]] PkmSmcTerms terms(double t, const Measurement& y, const State& x) const noexcept {
+    PkmSmcTerms out;
+    if (!std::isfinite(t) || !y.q.allFinite() || !y.v.allFinite() || !x.allFinite()) {
+      out.status = ControlStatus::kNotFinite;
+      return out;
+    }
+    const auto r = reference_.evaluate(t);
+    out.desired_position = r.position;
+    out.desired_velocity = r.velocity;
+    out.desired_acceleration = r.acceleration;
+    if (!out.desired_position.allFinite() || !out.desired_velocity.allFinite() ||
+        !out.desired_acceleration.allFinite()) {
+      out.status = ControlStatus::kReferenceUnavailable;
+      return out;
+    }
+    out.error = out.desired_position - y.q;
+    out.error_rate = out.desired_velocity - y.v;
+    out.sliding = out.error_rate + gains_.lambda.cwiseProduct(out.error);
+    for (int i = 0; i < 3; ++i) {
+      const double s = out.sliding[i];
+      const double sw = gains_.boundary_layer > 0.0 ? pkm_detail::sat(s / gains_.boundary_layer) : pkm_detail::sgn(s);
+      out.acceleration_command[i] = out.desired_acceleration[i] + gains_.lambda[i] * out.error_rate[i] +
+                                    gains_.k[i] * s + gains_.switching_gain[i] * sw;
+    }
+    const pkm_detail::DecoupledModel dm = pkm_detail::decoupled_model(model_, y.q, y.v);
+    out.tau_sliding = dm.mass.cwiseProduct(out.acceleration_command) + dm.coriolis.cwiseProduct(y.v);
+    const Vector3d a = pkm_detail::compensator_acceleration(gains_.compensator_acceleration, out.desired_acceleration,
+                                                            t, y.v, x[kPreviousTime],
+                                                            x.template segment<3>(kPreviousVelocity));
+    out.tau_compensation = compensator_.evaluate(y.q, y.v, a);
+    out.tau = out.tau_sliding + out.tau_compensation;
+    out.status = pkm_detail::distribute(model_, y.q, out.tau, out.forces);
+    return out;
+  }
+
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
+    const PkmSmcTerms e = terms(t, y, x);
+    Output out;
+    out.status = e.status;
+    if (e.status == ControlStatus::kOk) out.u = e.forces;
+    return out;
+  }
+
+  /// Stores q̇ and t of this sample (the memory of the delayed acceleration).
+  void advance_state(double t, double /*Ts*/, const Measurement& y, State& x) const noexcept {
+    x.template segment<3>(kPreviousVelocity) = y.v;
+    x[kPreviousTime] = t;
+  }
+
+  [[nodiscard]] const PkmSmcGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const models::SliderPm3<double>& model() const noexcept { return model_; }
+  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
+  [[nodiscard]] const Compensator& compensator() const noexcept { return compensator_; }
+
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/) const {
+    return pkm_detail::describe_failure(model_, reference_, t, y);
+  }
+
+ private:
+  models::SliderPm3<double> model_;
+  Reference reference_;
+  Compensator compensator_;
+  PkmSmcGains gains_;
+};
+
+}  // namespace daectl::controllers
