@@ -1,0 +1,397 @@
+// The redundantly actuated slider PKM (redundant-slider-pkm.md) under the paper's three
+// controllers on the same seeded disturbance: DNTSMC with the RBF compensator, DNTSMC without
+// compensator, and the conventional SMC with the compensator. The plant is driven by the four
+// held slider forces. Prints a metrics table (and, on the square, the errors at the 16 test
+// points of Niu2015 Table 1 beside the paper's), writes pkm_compare_<controller>.csv (one row per
+// control sample, the forces held from that row to the next) and pkm_compare_metrics.csv.
+// docs/pkm-controllers.md explains the settings and the measured results.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/cli.hpp"
+#include "common/program.hpp"
+#include "daectl/controllers/decoupled_ntsmc.hpp"
+#include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_smc.hpp"
+#include "daectl/io/csv_writer.hpp"
+#include "daectl/models/slider_pm3.hpp"
+#include "daectl/sim/closed_loop.hpp"
+#include "daectl/sim/metrics.hpp"
+#include "daectl/trajectories/pkm_paths.hpp"
+
+namespace {
+
+using namespace daectl;
+using Model = models::SliderPm3<double>;
+using controllers::CompensatorAcceleration;
+using controllers::DecoupledNtsmc;
+using controllers::DntsmcGains;
+using controllers::NoCompensation;
+using controllers::PkmSmc;
+using controllers::PkmSmcGains;
+using controllers::RbfCompensation;
+using trajectories::PkmCircle;
+using trajectories::PkmSquare;
+
+struct Options {
+  std::string out = "out";
+  double duration = 0.0;  // 0: the path's own length (circle 4 s, square all laps)
+  std::uint64_t seed = 2015;
+  double noise = 0.005;   // σ of τ_d [N, N, N·m], held per sample (§10)
+  double mismatch = 0.0;  // plant masses and inertias × (1 + mismatch)
+  std::string path = "circle";
+  std::uint64_t laps = 2;
+  std::string gamma = "9/7";
+  double zu = 9e-3;
+  double k = 200.0;
+  std::string acceleration = "desired";
+  double sample_period = 1e-3;
+  double transient = 1.0;
+  double rtol = 1e-8;
+  std::string network_file;       // load instead of training
+  std::string save_network_file;  // save the trained network
+};
+
+/// One axis-wise running statistic of |e|.
+struct AxisStats {
+  std::array<sim::RmsMax, 3> axis;
+  void add(const Vector3d& e) {
+    for (int i = 0; i < 3; ++i) axis[static_cast<std::size_t>(i)].add(e[i]);
+  }
+  [[nodiscard]] Vector3d max() const { return {axis[0].max(), axis[1].max(), axis[2].max()}; }
+  [[nodiscard]] Vector3d rms() const { return {axis[0].rms(), axis[1].rms(), axis[2].rms()}; }
+};
+
+struct Metrics {
+  std::string name;
+  Vector3d max_error = Vector3d::Zero(), rms_error = Vector3d::Zero();  // after the transient
+  double rms_force = 0, peak_force = 0, peak_force_after = 0, chatter = 0;
+  sim::IdaStatistics ida{};
+  double us_per_sample = 0;
+  std::vector<Vector3d> test_point_errors;  // square only: measured − desired, mean over laps
+};
+
+/// Anything with `evaluate(t)` returning position/velocity/acceleration; one of the two paths.
+struct TaskPath {
+  std::optional<PkmCircle> circle;
+  std::optional<PkmSquare> square;
+  [[nodiscard]] trajectories::TaskSample evaluate(double t) const noexcept {
+    return circle ? circle->evaluate(t) : square->evaluate(t);
+  }
+};
+
+/// Linear interpolation of the measured pose at the test-point times between two samples.
+class TestPointRecorder {
+ public:
+  TestPointRecorder(const PkmSquare* square, double duration) : square_(square) {
+    if (square_ == nullptr) return;
+    const int laps = square_->params().laps;
+    for (int lap = 0; lap < laps; ++lap) {
+      for (const auto& tp : square_->test_points()) {
+        const double t = lap * square_->lap_duration() + tp.time;
+        if (t <= duration + 1e-12) times_.push_back({t, &tp});
+      }
+    }
+    sums_.assign(square_->test_points().size(), Vector3d::Zero());
+    counts_.assign(square_->test_points().size(), 0);
+  }
+  void add(double t, const Vector3d& q) {
+    if (square_ == nullptr) return;
+    while (next_ < times_.size() && times_[next_].first <= t + 1e-12) {
+      const double tp = times_[next_].first;
+      Vector3d qi = q;
+      if (have_prev_ && t > t_prev_) qi = q_prev_ + (q - q_prev_) * ((tp - t_prev_) / (t - t_prev_));
+      const std::size_t m = static_cast<std::size_t>(times_[next_].second - square_->test_points().data());
+      sums_[m] += qi - times_[next_].second->position;
+      ++counts_[m];
+      ++next_;
+    }
+    have_prev_ = true;
+    t_prev_ = t;
+    q_prev_ = q;
+  }
+  [[nodiscard]] std::vector<Vector3d> mean_errors() const {
+    std::vector<Vector3d> out;
+    for (std::size_t m = 0; m < sums_.size(); ++m) {
+      out.push_back(counts_[m] > 0 ? Vector3d(sums_[m] / counts_[m])
+                                   : Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    }
+    return out;
+  }
+
+ private:
+  const PkmSquare* square_;
+  std::vector<std::pair<double, const trajectories::PkmSquareTestPoint*>> times_;
+  std::size_t next_ = 0;
+  std::vector<Vector3d> sums_;
+  std::vector<int> counts_;
+  bool have_prev_ = false;
+  double t_prev_ = 0.0;
+  Vector3d q_prev_ = Vector3d::Zero();
+};
+
+template <class Controller>
+Metrics run(const std::string& name, const Controller& controller, const Model& plant, const TaskPath& path,
+            const Vector3d& q0, const Options& o, double duration) {
+  sim::LoopSettings s;
+  s.duration = duration;
+  s.sample_period = o.sample_period;
+  s.restart = sim::RestartPolicy::kShiftHistory;  // validated against re-initialization in tests/sim
+  s.ida.relative_tolerance = o.rtol;
+  s.ida.initial_step = 1e-6;
+  s.ida.max_steps_per_call = 100000;
+  s.tolerances.position = 1e-10;  // ≈ rtol × 10 mm
+  s.tolerances.velocity = 1e-8;
+  sim::Disturbances<3> d;
+  if (o.noise > 0.0) d.noise = sim::WhiteNoise<3>(Vector3d::Constant(o.noise), o.seed);
+
+  const std::string file = (std::filesystem::path(o.out) / ("pkm_compare_" + name + ".csv")).string();
+  io::CsvWriter csv(file, {"t", "y", "z", "beta", "dy", "dz", "dbeta", "y_d", "z_d", "beta_d", "F1", "F2", "F3", "F4",
+                           "tau1", "tau2", "tau3", "s1", "s2", "s3"});
+  AxisStats errors;
+  sim::RmsMax force, force_after;
+  sim::TotalVariation<4> tv;
+  TestPointRecorder points(path.square ? &*path.square : nullptr, duration);
+  const sim::LoopResult result = sim::simulate(plant, controller, q0, Vector3d::Zero(), d, s, [&](const auto& smp) {
+    const trajectories::TaskSample r = path.evaluate(smp.t);
+    const auto terms = controller.terms(smp.t, typename Controller::Measurement{smp.q, smp.v, {}}, smp.controller_state);
+    const Vector3d tau = plant.input_matrix(smp.q) * smp.u;  // the generalized force the held F applies now
+    if (smp.t >= o.transient - 1e-12) {
+      errors.add((r.position - smp.q).cwiseAbs());
+      for (int i = 0; i < 4; ++i) force_after.add(smp.u[i]);
+    }
+    for (int i = 0; i < 4; ++i) force.add(smp.u[i]);
+    tv.add(smp.t, smp.u);
+    points.add(smp.t, smp.q);
+    csv.write_row({smp.t, smp.q[0], smp.q[1], smp.q[2], smp.v[0], smp.v[1], smp.v[2], r.position[0], r.position[1],
+                   r.position[2], smp.u[0], smp.u[1], smp.u[2], smp.u[3], tau[0], tau[1], tau[2], terms.sliding[0],
+                   terms.sliding[1], terms.sliding[2]});
+  });
+  csv.commit();
+  Metrics m;
+  m.name = name;
+  m.max_error = errors.max();
+  m.rms_error = errors.rms();
+  m.rms_force = force.rms();
+  m.peak_force = force.max();
+  m.peak_force_after = force_after.max();
+  m.chatter = tv.per_second();
+  m.ida = result.ida;
+  m.us_per_sample = result.microseconds_per_sample();
+  m.test_point_errors = points.mean_errors();
+  return m;
+}
+
+const std::vector<std::string>& metric_names() {
+  static const std::vector<std::string> names = {
+      "max_error_y_m", "max_error_z_m", "max_error_beta_rad", "rms_error_y_m", "rms_error_z_m", "rms_error_beta_rad",
+      "rms_slider_force_N", "peak_slider_force_N", "peak_slider_force_after_transient_N", "chattering_index_N_per_s",
+      "ida_steps", "ida_residual_evals", "ida_jacobian_evals", "ida_error_test_failures", "us_per_control_sample"};
+  return names;
+}
+
+std::vector<double> metric_values(const Metrics& r) {
+  return {r.max_error[0], r.max_error[1], r.max_error[2], r.rms_error[0], r.rms_error[1], r.rms_error[2],
+          r.rms_force, r.peak_force, r.peak_force_after, r.chatter, double(r.ida.steps),
+          double(r.ida.residual_evaluations), double(r.ida.jacobian_evaluations), double(r.ida.error_test_failures),
+          r.us_per_sample};
+}
+
+void print_table(const std::vector<Metrics>& runs) {
+  const std::vector<std::string>& names = metric_names();
+  std::cout << std::left << std::setw(38) << "metric";
+  for (const auto& r : runs) std::cout << std::right << std::setw(16) << r.name;
+  std::cout << "\n";
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    std::cout << std::left << std::setw(38) << names[i];
+    for (const auto& r : runs) {
+      std::ostringstream cell;
+      cell << std::setprecision(4) << metric_values(r)[i];
+      std::cout << std::right << std::setw(16) << cell.str();
+    }
+    std::cout << "\n";
+  }
+}
+
+/// Errors (measured − desired) at the 16 test points in the paper's units, beside Table 1.
+void print_test_points(const PkmSquare& square, const std::vector<Metrics>& runs) {
+  std::cout << "\nErrors at the Niu2015 Table 1 test points, measured - desired (mean over laps), y and z in mm, "
+               "beta in deg\n";
+  std::cout << std::left << std::setw(6) << "point";
+  auto head = [](const std::string& who) {
+    std::ostringstream os;
+    os << std::right << std::setw(26) << who;
+    return os.str();
+  };
+  std::cout << head("paper SMC") << head("paper DNTSMC");
+  for (const auto& r : runs) std::cout << head(r.name);
+  std::cout << "\n";
+  auto cell = [](double y, double z, double b) {
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(3) << std::setw(8) << y << " " << std::setw(8) << z << " " << std::setw(7) << b;
+    return os.str();
+  };
+  const double deg = 180.0 / 3.141592653589793;
+  Vector3d paper_max_smc = Vector3d::Zero(), paper_max_dntsmc = Vector3d::Zero();
+  std::vector<Vector3d> max_runs(runs.size(), Vector3d::Zero());
+  for (std::size_t m = 0; m < square.test_points().size(); ++m) {
+    const auto& tp = square.test_points()[m];
+    const auto ps = trajectories::paper_error(tp, trajectories::PaperController::kSmc);
+    const auto pd = trajectories::paper_error(tp, trajectories::PaperController::kDntsmc);
+    paper_max_smc = paper_max_smc.cwiseMax(Vector3d(std::abs(ps.y_mm), std::abs(ps.z_mm), std::abs(ps.beta_deg)));
+    paper_max_dntsmc = paper_max_dntsmc.cwiseMax(Vector3d(std::abs(pd.y_mm), std::abs(pd.z_mm), std::abs(pd.beta_deg)));
+    std::cout << std::left << std::setw(6) << tp.label << "   " << cell(ps.y_mm, ps.z_mm, ps.beta_deg) << "   "
+              << cell(pd.y_mm, pd.z_mm, pd.beta_deg);
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const Vector3d e = runs[k].test_point_errors[m];
+      const Vector3d paper_units(1e3 * e[0], 1e3 * e[1], deg * e[2]);
+      max_runs[k] = max_runs[k].cwiseMax(paper_units.cwiseAbs());
+      std::cout << "   " << cell(paper_units[0], paper_units[1], paper_units[2]);
+    }
+    std::cout << "\n";
+  }
+  std::cout << std::left << std::setw(6) << "max" << "   " << cell(paper_max_smc[0], paper_max_smc[1], paper_max_smc[2])
+            << "   " << cell(paper_max_dntsmc[0], paper_max_dntsmc[1], paper_max_dntsmc[2]);
+  for (const Vector3d& mx : max_runs) std::cout << "   " << cell(mx[0], mx[1], mx[2]);
+  std::cout << "\n(paper text: DNTSMC max 0.67 mm, 0.52 mm, 0.24 deg; SMC 0.85 mm, 0.99 mm, 0.33 deg)\n";
+}
+
+void write_metrics_csv(const std::string& file, const std::vector<Metrics>& runs) {
+  std::vector<std::string> columns = metric_names();
+  columns.insert(columns.begin(), "controller_index");
+  io::CsvWriter csv(file, columns);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    std::vector<double> row = metric_values(runs[k]);
+    row.insert(row.begin(), static_cast<double>(k));
+    csv.write_row(row);
+  }
+  csv.commit();
+}
+
+controllers::CompensatorNetwork compensator_network(const Model& model, const Options& o) {
+  if (!o.network_file.empty()) {
+    controllers::CompensatorNetwork net = controllers::CompensatorNetwork::load_from_file(o.network_file);
+    std::cout << "compensator: loaded " << o.network_file << " (" << net.num_centres() << " centres)\n";
+    return net;
+  }
+  const auto fit = controllers::train_compensator(model);
+  std::cout << std::setprecision(4) << "compensator: RBF, 200 centres, b = 2, trained on 2100 samples of tau_cc + G; "
+            << "validation rms (900 samples) = (" << fit.validation.rms.transpose() << ") [N, N, N m]\n";
+  if (!o.save_network_file.empty()) {
+    fit.network.save_to_file(o.save_network_file);
+    std::cout << "compensator: saved to " << o.save_network_file << "\n";
+  }
+  return fit.network;
+}
+
+void run_all(const Options& o) {
+  const Model model;  // the controllers' nominal model
+  const Model plant(model.params().with_inertia_scale(1.0 + o.mismatch));
+  TaskPath path;
+  Vector3d q0;
+  double duration = o.duration;
+  if (o.path == "circle") {
+    path.circle.emplace();
+    q0 = Model::reference_initial_pose();  // §10: (0.015 m, 0.035 m, 0.518 rad), at rest
+    if (duration == 0.0) duration = path.circle->period();
+  } else {
+    trajectories::PkmSquareParams sp;
+    sp.laps = static_cast<int>(o.laps);
+    path.square.emplace(sp);
+    q0 = path.square->evaluate(0.0).position;  // the experiment starts on the path, at rest
+    if (duration == 0.0) duration = std::ceil(path.square->duration() / o.sample_period) * o.sample_period;
+  }
+  const double samples = duration / o.sample_period;
+  if (std::abs(samples - std::round(samples)) > 1e-9 * samples) {
+    throw std::invalid_argument("--duration " + std::to_string(duration) + " is not a whole number of sample periods");
+  }
+
+  DntsmcGains g = o.gamma == "7/9" ? DntsmcGains::corrected() : DntsmcGains::working_set();
+  g.intermediate_bound.setConstant(o.zu);
+  g.k.setConstant(o.k);
+  PkmSmcGains sg;
+  sg.k.setConstant(o.k);
+  if (o.acceleration == "delayed") {
+    g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
+    sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
+  }
+  const RbfCompensation rbf(compensator_network(model, o));
+  std::cout << "PKM " << o.path << ", " << duration << " s, Ts = " << o.sample_period * 1e3 << " ms, gamma = " << o.gamma
+            << ", zu = " << o.zu << " m, k = " << o.k << ", compensator acceleration input: " << o.acceleration
+            << "\ndisturbance sigma = " << o.noise << " (seed " << o.seed << "), plant inertia x " << 1.0 + o.mismatch
+            << ", rtol " << o.rtol << "; errors 'after' are over t >= " << o.transient << " s\n\n";
+  std::vector<Metrics> runs;
+  runs.push_back(run("dntsmc_rbf", DecoupledNtsmc<TaskPath, RbfCompensation>(model, path, rbf, g), plant, path, q0, o,
+                     duration));
+  runs.push_back(run("dntsmc_none", DecoupledNtsmc<TaskPath, NoCompensation>(model, path, NoCompensation{}, g), plant,
+                     path, q0, o, duration));
+  runs.push_back(run("smc_rbf", PkmSmc<TaskPath, RbfCompensation>(model, path, rbf, sg), plant, path, q0, o, duration));
+  print_table(runs);
+  if (path.square) print_test_points(*path.square, runs);
+  write_metrics_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string(), runs);
+  std::cout << "\nwrote " << o.out << "/pkm_compare_{dntsmc_rbf,dntsmc_none,smc_rbf,metrics}.csv\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  examples::OptionParser parser(
+      "pkm_compare",
+      "Simulates the redundantly actuated 3-DOF slider manipulator (four slider forces, held\n"
+      "per sample) under DNTSMC with the RBF compensator, DNTSMC without compensator and SMC with\n"
+      "the compensator, on the same seeded disturbance. Writes pkm_compare_<controller>.csv and\n"
+      "pkm_compare_metrics.csv to --out and prints the metrics table (and the Table 1 test points\n"
+      "of the square).");
+  parser.add("out", "DIR", "output directory for the CSV files", &o.out);
+  parser.add("duration", "SECONDS", "simulated time; 0 = the path's length (circle 4 s, square all laps)", &o.duration);
+  parser.add("seed", "N", "seed of the disturbance tau_d", &o.seed);
+  parser.add("noise", "SIGMA", "standard deviation of tau_d [N, N, N m], held per sample", &o.noise);
+  parser.add("mismatch", "FRACTION", "plant masses and inertias scaled by 1 + FRACTION", &o.mismatch);
+  parser.add_choice("path", "reference path: the circle of the simulation or the square of the experiment", &o.path,
+                    {"circle", "square"});
+  parser.add("laps", "N", "laps of the square", &o.laps);
+  parser.add_choice("gamma", "terminal exponent: 9/7 as printed, or 7/9 (0 < gamma < 1, finite time)", &o.gamma,
+                    {"9/7", "7/9"});
+  parser.add("zu", "M", "bound zu of the intermediate variables z1, z2 [m]", &o.zu);
+  parser.add("k", "PER_SECOND", "reaching-law gain k of all three axes (both controllers)", &o.k);
+  parser.add_choice("acceleration", "acceleration input of the compensator: desired or delayed measured", &o.acceleration,
+                    {"desired", "delayed"});
+  parser.add("sample-period", "SECONDS", "control sample period", &o.sample_period);
+  parser.add("transient", "SECONDS", "errors and forces 'after' are taken from this time on", &o.transient);
+  parser.add("rtol", "RTOL", "IDA relative tolerance", &o.rtol);
+  parser.add("network", "FILE", "load the compensator network from FILE instead of training it", &o.network_file);
+  parser.add("save-network", "FILE", "save the trained compensator network to FILE", &o.save_network_file);
+  parser.parse_or_exit(argc, argv);
+  auto usage_error = [&](const std::string& msg) {
+    std::cerr << "pkm_compare: error: " << msg << "\n\n";
+    parser.print_usage(std::cerr);
+    std::exit(2);
+  };
+  if (!(o.duration >= 0.0 && std::isfinite(o.duration))) usage_error("--duration must be non-negative");
+  if (!(o.sample_period > 0.0 && std::isfinite(o.sample_period))) usage_error("--sample-period must be positive");
+  if (!(o.noise >= 0.0 && std::isfinite(o.noise))) usage_error("--noise must be non-negative");
+  if (!(o.mismatch > -1.0 && std::isfinite(o.mismatch))) usage_error("--mismatch must be greater than -1");
+  if (!(o.zu >= 0.0 && std::isfinite(o.zu))) usage_error("--zu must be non-negative");
+  if (!(o.k > 0.0 && std::isfinite(o.k))) usage_error("--k must be positive");
+  if (o.laps < 1 || o.laps > 1000) usage_error("--laps must be in 1..1000");
+  if (!(o.transient >= 0.0 && std::isfinite(o.transient))) usage_error("--transient must be non-negative");
+  if (!(o.rtol > 0.0 && o.rtol < 1e-3)) usage_error("--rtol must be in (0, 1e-3)");
+  if (o.duration > 0.0) {
+    const double samples = o.duration / o.sample_period;
+    if (std::abs(samples - std::round(samples)) > 1e-9 * samples) {
+      usage_error("--duration must be a whole number of sample periods");
+    }
+  }
+  if (!examples::prepare_output_directory(o.out)) return 1;
+  return examples::run_reporting_errors("pkm_compare", o.out, [&] { run_all(o); });
+}
