@@ -50,9 +50,9 @@ struct Options {
   double mismatch = 0.0;  // plant masses and inertias × (1 + mismatch)
   std::string path = "circle";
   std::uint64_t laps = 2;
-  std::string gamma = "9/7";
-  double zu = 9e-3;
-  double k = 200.0;
+  std::string gains = "working";  // preset: working set, printed, corrected (γ = 7/9)
+  double zu = -1.0;  // < 0: the preset's value
+  double k = -1.0;   // < 0: the preset's value
   std::string acceleration = "desired";
   double sample_period = 1e-3;
   double transient = 1.0;
@@ -315,18 +315,23 @@ void run_all(const Options& o) {
     throw std::invalid_argument("--duration " + std::to_string(duration) + " is not a whole number of sample periods");
   }
 
-  DntsmcGains g = o.gamma == "7/9" ? DntsmcGains::corrected() : DntsmcGains::working_set();
-  g.intermediate_bound.setConstant(o.zu);
-  g.k.setConstant(o.k);
-  PkmSmcGains sg;
-  sg.k.setConstant(o.k);
+  DntsmcGains g = o.gains == "printed"     ? DntsmcGains::printed()
+                  : o.gains == "corrected" ? DntsmcGains::corrected()
+                                           : DntsmcGains::working_set();
+  if (o.zu >= 0.0) g.intermediate_bound.setConstant(o.zu);
+  if (o.k > 0.0) g.k.setConstant(o.k);
+  PkmSmcGains sg;  // §8: the same λ, k and k_w as the DNTSMC
+  sg.lambda = g.lambda;
+  sg.k = g.k;
+  sg.switching_gain = g.switching_gain;
   if (o.acceleration == "delayed") {
     g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
     sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
   }
   const RbfCompensation rbf(compensator_network(model, o));
-  std::cout << "PKM " << o.path << ", " << duration << " s, Ts = " << o.sample_period * 1e3 << " ms, gamma = " << o.gamma
-            << ", zu = " << o.zu << " m, k = " << o.k << ", compensator acceleration input: " << o.acceleration
+  std::cout << "PKM " << o.path << ", " << duration << " s, Ts = " << o.sample_period * 1e3 << " ms, gains " << o.gains
+            << ": gamma = " << g.gamma[0] << ", zu = " << g.intermediate_bound[0] << " m, Phi_z = " << g.boundary_layer[0]
+            << ", k = " << g.k[0] << ", compensator acceleration input: " << o.acceleration
             << "\ndisturbance sigma = " << o.noise << " (seed " << o.seed << "), plant inertia x " << 1.0 + o.mismatch
             << ", rtol " << o.rtol << "; errors 'after' are over t >= " << o.transient << " s\n\n";
   std::vector<Metrics> runs;
@@ -360,10 +365,12 @@ int main(int argc, char** argv) {
   parser.add_choice("path", "reference path: the circle of the simulation or the square of the experiment", &o.path,
                     {"circle", "square"});
   parser.add("laps", "N", "laps of the square", &o.laps);
-  parser.add_choice("gamma", "terminal exponent: 9/7 as printed, or 7/9 (0 < gamma < 1, finite time)", &o.gamma,
-                    {"9/7", "7/9"});
-  parser.add("zu", "M", "bound zu of the intermediate variables z1, z2 [m]", &o.zu);
-  parser.add("k", "PER_SECOND", "reaching-law gain k of all three axes (both controllers)", &o.k);
+  parser.add_choice("gains",
+                    "DNTSMC gain preset: the working set (gamma 9/7, zu 9e-3 m, Phi_z 0.5, k 200), as printed "
+                    "(zu 0.9, Phi_z 0.005, k 500), or corrected (the working set with gamma 7/9)",
+                    &o.gains, {"working", "printed", "corrected"});
+  parser.add("zu", "M", "bound zu of the intermediate variables z1, z2 [m]; negative: the preset's", &o.zu);
+  parser.add("k", "PER_SECOND", "reaching-law gain k of all axes (both controllers); negative: the preset's", &o.k);
   parser.add_choice("acceleration", "acceleration input of the compensator: desired or delayed measured", &o.acceleration,
                     {"desired", "delayed"});
   parser.add("sample-period", "SECONDS", "control sample period", &o.sample_period);
@@ -381,8 +388,8 @@ int main(int argc, char** argv) {
   if (!(o.sample_period > 0.0 && std::isfinite(o.sample_period))) usage_error("--sample-period must be positive");
   if (!(o.noise >= 0.0 && std::isfinite(o.noise))) usage_error("--noise must be non-negative");
   if (!(o.mismatch > -1.0 && std::isfinite(o.mismatch))) usage_error("--mismatch must be greater than -1");
-  if (!(o.zu >= 0.0 && std::isfinite(o.zu))) usage_error("--zu must be non-negative");
-  if (!(o.k > 0.0 && std::isfinite(o.k))) usage_error("--k must be positive");
+  if (!std::isfinite(o.zu)) usage_error("--zu must be finite");
+  if (!(std::isfinite(o.k) && o.k != 0.0)) usage_error("--k must be positive (or negative for the preset's)");
   if (o.laps < 1 || o.laps > 1000) usage_error("--laps must be in 1..1000");
   if (!(o.transient >= 0.0 && std::isfinite(o.transient))) usage_error("--transient must be non-negative");
   if (!(o.rtol > 0.0 && o.rtol < 1e-3)) usage_error("--rtol must be in (0, 1e-3)");

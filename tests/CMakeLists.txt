@@ -174,8 +174,29 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
             -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
   set_tests_properties(regression.delta_compare_metrics PROPERTIES LABELS regression TIMEOUT 300)
 
+  # pkm_compare over 2 s of the circle (seeded held disturbance, 1 kHz) against
+  # tests/data/pkm_compare_metrics.csv: the same tolerances as delta_compare (the metrics are
+  # bit-identical between -O1 and -O2 builds here; the SMC's sgn switching makes its chattering
+  # and IDA counters the most rounding-sensitive), wall time ignored.
+  add_test(NAME regression.pkm_compare_metrics
+    COMMAND "${CMAKE_COMMAND}"
+            -DEXE=$<TARGET_FILE:pkm_compare>
+            "-DARGS=--duration;2"
+            -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_compare
+            -DRESULT=pkm_compare_metrics.csv
+            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/pkm_compare_metrics.csv
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  add_test(NAME regression.pkm_compare_network_roundtrip
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:pkm_compare> -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_network
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/pkm_network_roundtrip.cmake")
+  set_tests_properties(regression.pkm_compare_metrics regression.pkm_compare_network_roundtrip
+    PROPERTIES LABELS regression TIMEOUT 300)
+
   set(_expect_exit "${CMAKE_CURRENT_SOURCE_DIR}/regression/expect_exit.cmake")
-  foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position)
+  foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position pkm_compare)
     add_test(NAME example.${_example}.help
       COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}> "-DARGS=--help" -DEXPECT_EXIT=0
               "-DEXPECT_STDOUT=usage: ${_example}" -P "${_expect_exit}")
