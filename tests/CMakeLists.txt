@@ -188,11 +188,23 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
             -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
             "-DCOMPARE_ARGS=--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample"
             -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  # One lap of the experiment's square (Table 1 path), from the path's start at rest.
+  add_test(NAME regression.pkm_compare_square_metrics
+    COMMAND "${CMAKE_COMMAND}"
+            -DEXE=$<TARGET_FILE:pkm_compare>
+            "-DARGS=--path;square;--laps;1;--transient;0"
+            -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_compare_square
+            -DRESULT=pkm_compare_metrics.csv
+            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/pkm_compare_square_metrics.csv
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
   add_test(NAME regression.pkm_compare_network_roundtrip
     COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:pkm_compare> -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
             -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_network
             -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/pkm_network_roundtrip.cmake")
-  set_tests_properties(regression.pkm_compare_metrics regression.pkm_compare_network_roundtrip
+  set_tests_properties(regression.pkm_compare_metrics regression.pkm_compare_square_metrics
+    regression.pkm_compare_network_roundtrip
     PROPERTIES LABELS regression TIMEOUT 300)
 
   set(_expect_exit "${CMAKE_CURRENT_SOURCE_DIR}/regression/expect_exit.cmake")
