@@ -198,6 +198,32 @@ TEST_F(DeltaClosedLoop, HistoryShiftAgreesWithATightReinitializedReference) {
   EXPECT_LT(residual_shift, 1e-9);
 }
 
+TEST_F(DeltaClosedLoop, HistoryShiftReportsTheMultipliersOfTheNewInput) {
+  // At a sample the observer sees the right limit: the rod forces λ consistent with the input
+  // held from that sample on (as after a re-initialization), i.e. the KKT multipliers at the
+  // sampled (q, v) for f = B u + d. Before the fix the shifted history carried the jump Δλ but
+  // the state returned by y() did not (docs/ida-sampled-loops.md). The noise makes every jump
+  // large; the bound 1e-6 of max |λ| is far below the jumps (≈ 1e-2 of max |λ| here).
+  daectl::sim::Disturbances<6> d;
+  d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 3);
+  LoopSettings s = delta_settings(0.3);
+  s.restart = daectl::sim::RestartPolicy::kShiftHistory;
+  double max_diff = 0.0, max_lambda = 0.0, max_jump = 0.0;
+  Vector3d previous = Vector3d::Zero();
+  (void)daectl::sim::simulate(model, Backstepping(model, reference), small_offset_start(model, reference),
+                              Vector<double, 6>::Zero(), d, s, [&](const auto& sample) {
+                                const daectl::sim::detail::KktFactor<DeltaRobotd> kkt(model, sample.q);
+                                const Vector<double, 6> f = model.input_matrix(sample.q) * sample.u + sample.disturbance;
+                                const Vector3d lambda = kkt.solve(model, sample.q, sample.v, f).template tail<3>();
+                                max_diff = std::max(max_diff, (lambda - sample.lambda).cwiseAbs().maxCoeff());
+                                max_lambda = std::max(max_lambda, lambda.cwiseAbs().maxCoeff());
+                                if (sample.index > 0) max_jump = std::max(max_jump, (lambda - previous).cwiseAbs().maxCoeff());
+                                previous = lambda;
+                              });
+  ASSERT_GT(max_jump, 1e-4 * max_lambda) << "the test needs input jumps that move λ";
+  EXPECT_LT(max_diff, 1e-6 * max_lambda) << "max |λ| = " << max_lambda << ", max sample-to-sample change " << max_jump;
+}
+
 TEST_F(DeltaClosedLoop, UnreachableReferenceNamesTimeAndPose) {
   // An amplitude of 1.2 m leaves the workspace part-way through the first half period.
   const Reference far(model, daectl::trajectories::FigureEight(1.2, 0.1));

@@ -310,7 +310,10 @@ class IdaStepper {
   /// it cannot see (plain continuation); see docs/ida-sampled-loops.md.
   ///
   /// IDA stores φ_j = ψ_1⋯ψ_j · y[t_n, …, t_{n−j}] with ψ_i = t_n − t_{n−i} (j ≤ order);
-  /// the divided differences of δ over the nodes τ_i = −ψ_i are added to them.
+  /// the divided differences of δ over the nodes τ_i = −ψ_i are added to them. The current
+  /// point seen through `y()` and `yp()` moves with the history (y += c0, ẏ += c1), so that after
+  /// the shift it is the right limit at the jump (e.g. λ consistent with the new input), as after
+  /// `reinitialize`.
   /// Returns 0; −1 if there is no history yet (before the first step); −2 if this SUNDIALS
   /// version is not supported (the shift reads the IDAMem layout of SUNDIALS 6.x from
   /// `ida_impl.h`), in which case the caller re-initializes instead. Allocation-free.
@@ -338,6 +341,8 @@ class IdaStepper {
       // φ_j needs the divided difference starting at τ_0: δ[τ_0, …, τ_j] = table[j].
       Eigen::Map<StateVector>(N_VGetArrayPointer(ida->ida_phi[j])) += psi_product * table[j];
     }
+    Eigen::Map<StateVector>(N_VGetArrayPointer(impl_->y.get())) += c0;
+    Eigen::Map<StateVector>(N_VGetArrayPointer(impl_->yp.get())) += c1;
     return 0;
 #else
     (void)c0;
