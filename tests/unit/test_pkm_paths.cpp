@@ -530,7 +530,9 @@ TEST(PkmPathsSquare, TestPointsLieOnThePathAtTheirTimes) {
     const PkmSquare sq(p);
     const auto& pts = sq.test_points();
     for (std::size_t m = 0; m < pts.size(); ++m) {
-      EXPECT_EQ(std::string(pts[m].label), "P" + std::to_string(m + 1));
+      std::string expected_label = "P";  // (not "P" + to_string: GCC 12 -Wrestrict false positive)
+      expected_label += std::to_string(m + 1);
+      EXPECT_EQ(std::string(pts[m].label), expected_label);
       EXPECT_EQ(pts[m].label, pts[m].paper.label);
       for (int k = 0; k < p.laps; ++k) {
         const double t = k * sq.lap_duration() + pts[m].time;
