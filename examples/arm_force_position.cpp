@@ -1,7 +1,11 @@
 // The two-link arm sliding on the inclined wall under terminal-sliding position/force control
 // (arm-on-wall.md): the default scenario and its variants (parameter estimate, continuous or
 // sampled controller, with or without the sinusoidal joint perturbation). Prints a metrics
-// table and writes one CSV per variant (docs/arm-force-position.md).
+// table and writes one CSV per variant plus arm_force_position_metrics.csv (one row per
+// variant; docs/arm-force-position.md).
+// A wall out of reach, or one on which the reference path leaves the workspace, stops the
+// program before any simulation with exit status 1 and the offending field on stderr.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -13,6 +17,7 @@
 
 #include "common/cli.hpp"
 #include "common/program.hpp"
+#include "daectl/controllers/sampled_force_sensor.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
 #include "daectl/io/csv_writer.hpp"
 #include "daectl/sim/closed_loop.hpp"
@@ -33,6 +38,12 @@ struct Options {
   double mismatch = 0.0;      // plant masses and inertias × (1 + mismatch)
   double perturbation = 10.0; // amplitude p0 of P = p0 sin t on both joints [N·m] [choice]
   double sample_period = 1e-3;
+  double wall_slope = 0.804;  // θ_w [rad] (arm-on-wall.md §4)
+  double wall_x = 1.0;        // x_w [m]
+  double rtol = 1e-9;         // IDA relative tolerance
+  std::string desired_surface = "o4";  // S_dp, S_dF: o4 (exponential) or o2 (terminal), §6.3
+  std::string force_measurement = "consistent";  // force seen by the sampled variants (§9.1)
+  std::string variants = "all";                  // comma-separated variant names
 };
 
 struct Variant {
@@ -45,24 +56,39 @@ struct Variant {
 struct Metrics {
   std::string name;
   double max_x = 0, rms_x = 0, max_f = 0, rms_f = 0, settle_1e6 = 0, rms_u = 0, max_u = 0, chatter = 0, residual = 0;
+  double max_jump = 0;  // max ‖U_k − U_{k−1}‖∞ over t ≥ 1 s [N·m]
   sim::IdaStatistics ida{};
   double us_per_ms = 0;
 };
 
-Arm plant_arm(double mismatch) {
+models::InclinedWall<double> wall(const Options& o) { return models::InclinedWall<double>(o.wall_slope, o.wall_x); }
+
+Arm plant_arm(const Options& o) {
   models::PlanarArmParams<2> p = models::PlanarArmParams<2>::two_link_paper();
-  p.link_mass *= 1.0 + mismatch;
-  p.com_inertia *= 1.0 + mismatch;
-  return Arm(p);
+  p.link_mass *= 1.0 + o.mismatch;
+  p.com_inertia *= 1.0 + o.mismatch;
+  return Arm(p, wall(o));
+}
+
+const std::vector<Variant>& all_variants() {
+  static const std::vector<Variant> variants = {
+      {"continuous", false, controllers::ParameterEstimate::kNominal, false},
+      {"continuous_robust", false, controllers::ParameterEstimate::kLiteral, false},
+      {"continuous_pert", false, controllers::ParameterEstimate::kNominal, true},
+      {"sampled", true, controllers::ParameterEstimate::kNominal, false},
+      {"sampled_pert", true, controllers::ParameterEstimate::kNominal, true},
+  };
+  return variants;
 }
 
 Metrics run(const Variant& v, const Options& o) {
-  const Arm model;  // the controller's nominal model (Table I)
-  const Arm plant = plant_arm(o.mismatch);
+  const Arm model(models::PlanarArmParams<2>::two_link_paper(), wall(o));  // the controller's nominal model (Table I)
+  const Arm plant = plant_arm(o);
   const trajectories::WallTrajectory reference(model);
   const TsmForcePositionGains gains = [&] {
     TsmForcePositionGains g = v.sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{};
     g.estimate = v.estimate;
+    g.desired_surface = o.desired_surface == "o2" ? controllers::DesiredSurface::kTerminal : controllers::DesiredSurface::kExponential;
     return g;
   }();
   const TsmForcePosition controller(model, reference, gains);
@@ -80,7 +106,7 @@ Metrics run(const Variant& v, const Options& o) {
   // docs/ida-sampled-loops.md, "Limits").
   s.restart = sim::RestartPolicy::kReinitialize;
   s.ida.initial_step = 1e-7;
-  s.ida.relative_tolerance = 1e-9;
+  s.ida.relative_tolerance = o.rtol;
   s.ida.max_steps_per_call = 100000;
   s.tolerances.position = 1e-11;
   s.tolerances.velocity = 1e-9;
@@ -97,7 +123,9 @@ Metrics run(const Variant& v, const Options& o) {
   sim::RmsMax ex, ef, eu;
   sim::SettlingTime settle(1e-6, 0.0);
   sim::TotalVariation<2> tv;
-  const auto result = sim::simulate(plant, controller, q0, Vector<double, 2>::Zero(), d, s, [&](const auto& smp) {
+  double max_jump = 0.0;
+  Vector<double, 2> u_previous = Vector<double, 2>::Zero();
+  auto observe = [&](const auto& smp) {
     const trajectories::ArmWallReference ref = reference.at(smp.t);
     const Vector<double, 2> x = plant.forward_kinematics(smp.q);
     const double e_x = (x - ref.cartesian).norm();
@@ -110,11 +138,23 @@ Metrics run(const Variant& v, const Options& o) {
     eu.add(smp.u(0));
     eu.add(smp.u(1));
     tv.add(smp.t, smp.u);
+    if (smp.t >= 1.0 - 1e-12) max_jump = std::max(max_jump, (smp.u - u_previous).cwiseAbs().maxCoeff());
+    u_previous = smp.u;
     // The normal force on the wall [N]: λ / (J_φ J_φᵀ) (planar-arm-model.md).
     const double jj = plant.constraint_jacobian(smp.q).squaredNorm();
     csv.write_row({smp.t, smp.q(0), smp.q(1), smp.v(0), smp.v(1), x(0), x(1), ref.cartesian(0), ref.cartesian(1),
                    smp.lambda(0), ref.force, smp.u(0), smp.u(1), smp.constraint_residual, smp.lambda(0) / jj});
-  });
+  };
+  // Sampled variants with a measured force (--force-measurement) break the λ/U loop of §9.1.
+  const sim::LoopResult result = [&] {
+    if (v.sampled && o.force_measurement != "consistent") {
+      const controllers::SampledForceSensor<TsmForcePosition> sensor(
+          controller, o.force_measurement == "previous" ? controllers::ForceMeasurement::kPreviousSample
+                                                        : controllers::ForceMeasurement::kAtSampleBeforeUpdate);
+      return sim::simulate(plant, sensor, q0, Vector<double, 2>::Zero(), d, s, observe);
+    }
+    return sim::simulate(plant, controller, q0, Vector<double, 2>::Zero(), d, s, observe);
+  }();
   csv.commit();
   Metrics m;
   m.name = v.name;
@@ -126,35 +166,58 @@ Metrics run(const Variant& v, const Options& o) {
   m.rms_u = eu.rms();
   m.max_u = eu.max();
   m.chatter = tv.per_second();
+  m.max_jump = max_jump;
   m.residual = result.max_constraint_residual;
   m.ida = result.ida;
   m.us_per_ms = result.microseconds_per_sample() * (1e-3 / o.sample_period);
   return m;
 }
 
+const std::vector<std::string>& metric_names() {
+  static const std::vector<std::string> names = {
+      "max_cartesian_error_m", "rms_cartesian_error_m", "max_force_error", "rms_force_error", "time_below_1e-6_m_s",
+      "rms_torque_Nm", "max_torque_Nm", "chattering_index_Nm_per_s", "max_torque_jump_Nm", "max_constraint_residual_m", "ida_steps",
+      "ida_residual_evals", "ida_jacobian_evals", "ida_error_test_failures", "us_per_simulated_ms"};
+  return names;
+}
+
+std::vector<double> metric_values(const Metrics& r) {
+  return {r.max_x, r.rms_x, r.max_f, r.rms_f, r.settle_1e6, r.rms_u, r.max_u, r.chatter, r.max_jump, r.residual,
+          double(r.ida.steps), double(r.ida.residual_evaluations), double(r.ida.jacobian_evaluations),
+          double(r.ida.error_test_failures), r.us_per_ms};
+}
+
 void print_table(const std::vector<Metrics>& runs, const Options& o) {
   std::cout << "Two-link arm on the inclined wall, " << o.duration << " s, Ts = " << o.sample_period * 1e3
             << " ms, perturbation p0 = " << o.perturbation << " N m (variants marked 'pert'), noise sigma = " << o.noise
-            << " N m, mismatch " << o.mismatch << "\nerrors 'after' are over t >= 2 s; lambda in N m^2\n\n";
-  const std::vector<std::string> names = {"max_cartesian_error_m", "rms_cartesian_error_m", "max_force_error", "rms_force_error",
-                                          "time_below_1e-6_m_s", "rms_torque_Nm", "max_torque_Nm", "chattering_index_Nm_per_s",
-                                          "max_constraint_residual_m", "ida_steps", "ida_residual_evals",
-                                          "ida_jacobian_evals", "ida_error_test_failures", "us_per_simulated_ms"};
+            << " N m, mismatch " << o.mismatch << ", rtol " << o.rtol << ", desired surface " << o.desired_surface
+            << "\nerrors 'after' are over t >= 2 s; lambda in N m^2\n\n";
+  const std::vector<std::string>& names = metric_names();
   std::cout << std::left << std::setw(28) << "metric";
   for (const auto& r : runs) std::cout << std::right << std::setw(20) << r.name;
   std::cout << "\n";
   for (std::size_t i = 0; i < names.size(); ++i) {
     std::cout << std::left << std::setw(28) << names[i];
     for (const auto& r : runs) {
-      const double values[] = {r.max_x, r.rms_x, r.max_f, r.rms_f, r.settle_1e6, r.rms_u, r.max_u, r.chatter, r.residual,
-                               double(r.ida.steps), double(r.ida.residual_evaluations), double(r.ida.jacobian_evaluations),
-                               double(r.ida.error_test_failures), r.us_per_ms};
       std::ostringstream cell;
-      cell << std::setprecision(4) << values[i];
+      cell << std::setprecision(4) << metric_values(r)[i];
       std::cout << std::right << std::setw(20) << cell.str();
     }
     std::cout << "\n";
   }
+}
+
+/// One row per variant run: `variant_index` (its position in all_variants()) then the metrics.
+void write_metrics_csv(const std::string& path, const std::vector<Metrics>& runs, const std::vector<int>& indices) {
+  std::vector<std::string> columns = metric_names();
+  columns.insert(columns.begin(), "variant_index");
+  io::CsvWriter csv(path, columns);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    std::vector<double> row = metric_values(runs[k]);
+    row.insert(row.begin(), static_cast<double>(indices[k]));
+    csv.write_row(row);
+  }
+  csv.commit();
 }
 
 }  // namespace
@@ -173,6 +236,18 @@ int main(int argc, char** argv) {
   parser.add("mismatch", "FRACTION", "plant masses and inertias scaled by 1 + FRACTION", &o.mismatch);
   parser.add("perturbation", "NM", "amplitude p0 of the joint perturbation p0 sin t in the 'pert' variants", &o.perturbation);
   parser.add("sample-period", "SECONDS", "control sample period", &o.sample_period);
+  parser.add("wall-slope", "RAD", "slope angle theta_w of the wall, in (0, pi)", &o.wall_slope);
+  parser.add("wall-x", "M", "x_w, where the wall crosses y = 0", &o.wall_x);
+  parser.add("rtol", "RTOL", "IDA relative tolerance", &o.rtol);
+  parser.add_choice("desired-surface", "desired surfaces S_dp, S_dF: o4 exponential, o2 terminal (arm-on-wall.md 6.3)",
+                    &o.desired_surface, {"o4", "o2"});
+  parser.add_choice("force-measurement",
+                    "force seen by the sampled variants: consistent (solved with U_k), sample (measured at t_k before\n"
+                    "U_k acts), previous (the reading of the previous sample)",
+                    &o.force_measurement, {"consistent", "sample", "previous"});
+  parser.add("variants", "LIST",
+             "comma-separated subset of continuous,continuous_robust,continuous_pert,sampled,sampled_pert, or all",
+             &o.variants);
   parser.parse_or_exit(argc, argv);
   auto usage_error = [&](const std::string& msg) {
     std::cerr << "arm_force_position: error: " << msg << "\n\n";
@@ -183,20 +258,35 @@ int main(int argc, char** argv) {
   if (!(o.sample_period > 0.0)) usage_error("--sample-period must be positive");
   if (!(o.noise >= 0.0)) usage_error("--noise must be non-negative");
   if (!(o.mismatch > -1.0)) usage_error("--mismatch must be greater than -1");
+  if (!(o.rtol > 0.0 && o.rtol < 1e-3)) usage_error("--rtol must be in (0, 1e-3)");
   const double samples = o.duration / o.sample_period;
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples) usage_error("--duration must be a whole number of sample periods");
+  std::vector<bool> selected(all_variants().size(), o.variants == "all");
+  if (o.variants != "all") {
+    std::stringstream list(o.variants);
+    std::string name;
+    while (std::getline(list, name, ',')) {
+      bool found = false;
+      for (std::size_t i = 0; i < all_variants().size(); ++i) {
+        if (all_variants()[i].name == name) selected[i] = found = true;
+      }
+      if (!found) usage_error("--variants: unknown variant '" + name + "'");
+    }
+  }
   if (!examples::prepare_output_directory(o.out)) return 1;
   return examples::run_reporting_errors("arm_force_position", o.out, [&] {
-    const std::vector<Variant> variants = {
-        {"continuous", false, controllers::ParameterEstimate::kNominal, false},
-        {"continuous_robust", false, controllers::ParameterEstimate::kLiteral, false},
-        {"continuous_pert", false, controllers::ParameterEstimate::kNominal, true},
-        {"sampled", true, controllers::ParameterEstimate::kNominal, false},
-        {"sampled_pert", true, controllers::ParameterEstimate::kNominal, true},
-    };
     std::vector<Metrics> runs;
-    for (const Variant& v : variants) runs.push_back(run(v, o));
+    std::vector<int> indices;
+    std::string written;
+    for (int i = 0; i < static_cast<int>(all_variants().size()); ++i) {
+      const Variant& v = all_variants()[static_cast<std::size_t>(i)];
+      if (!selected[static_cast<std::size_t>(i)]) continue;
+      runs.push_back(run(v, o));
+      indices.push_back(i);
+      written += v.name + ",";
+    }
     print_table(runs, o);
-    std::cout << "\nwrote " << o.out << "/arm_force_position_{continuous,continuous_robust,continuous_pert,sampled,sampled_pert}.csv\n";
+    write_metrics_csv((std::filesystem::path(o.out) / "arm_force_position_metrics.csv").string(), runs, indices);
+    std::cout << "\nwrote " << o.out << "/arm_force_position_{" << written << "metrics}.csv\n";
   });
 }

@@ -207,6 +207,40 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
     regression.pkm_compare_network_roundtrip
     PROPERTIES LABELS regression TIMEOUT 300)
 
+  # arm_force_position over 3 s (Set C continuous and Set S sampled at 1 kHz, each without and
+  # with the perturbation; IDA rtol 1e-9) against tests/data/arm_force_position_*_metrics.csv.
+  # Tolerances (docs/arm-force-position.md, "Regression"): torque and chattering metrics 1e-5
+  # relative (10^4 rtol, as for the Delta), the torque jump 4e-4 N m absolute (the same 1e-5 of
+  # the 40 N m torques: a difference of torques inherits their absolute error); Cartesian
+  # errors 1e-4 relative + 1e-9 m (the position resolution rtol |X| = 0.8e-9 m), force errors
+  # 1e-4 relative + 1e-5 N m^2 (atol_lambda, the weight of lambda in IDA's Newton test); the
+  # settling time to two samples; the constraint residual to 1e-9 m. IDA counters to 25 %
+  # (+200 Jacobians) for the sampled loop only: the continuous loop's counters change by 2-3x
+  # under a 1e-4 relative change of rtol while its metrics agree to 1e-6, so they are not compared.
+  set(_arm_tols "--default;1e-5:0;--tol;max_cartesian_error_m=1e-4:1e-9;--tol;rms_cartesian_error_m=1e-4:1e-9;--tol;max_force_error=1e-4:1e-5;--tol;rms_force_error=1e-4:1e-5;--tol;time_below_1e-6_m_s=0:0.0021;--tol;max_torque_jump_Nm=0:4e-4;--tol;max_constraint_residual_m=0:1e-9;--ignore;us_per_simulated_ms")
+  add_test(NAME regression.arm_force_position_sampled_metrics
+    COMMAND "${CMAKE_COMMAND}"
+            -DEXE=$<TARGET_FILE:arm_force_position>
+            "-DARGS=--duration;3;--variants;sampled,sampled_pert"
+            -DOUT=${CMAKE_BINARY_DIR}/regression/arm_force_position_sampled
+            -DRESULT=arm_force_position_metrics.csv
+            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/arm_force_position_sampled_metrics.csv
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=${_arm_tols};--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:200;--tol;ida_error_test_failures=0.25:20"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  add_test(NAME regression.arm_force_position_continuous_metrics
+    COMMAND "${CMAKE_COMMAND}"
+            -DEXE=$<TARGET_FILE:arm_force_position>
+            "-DARGS=--duration;3;--variants;continuous,continuous_pert"
+            -DOUT=${CMAKE_BINARY_DIR}/regression/arm_force_position_continuous
+            -DRESULT=arm_force_position_metrics.csv
+            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/arm_force_position_continuous_metrics.csv
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=${_arm_tols};--ignore;ida_steps;--ignore;ida_residual_evals;--ignore;ida_jacobian_evals;--ignore;ida_error_test_failures"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  set_tests_properties(regression.arm_force_position_sampled_metrics regression.arm_force_position_continuous_metrics
+    PROPERTIES LABELS regression TIMEOUT 300)
+
   set(_expect_exit "${CMAKE_CURRENT_SOURCE_DIR}/regression/expect_exit.cmake")
   foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position pkm_compare)
     add_test(NAME example.${_example}.help
@@ -234,4 +268,19 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
             -DEXPECT_EXIT=1 "-DEXPECT_STDERR=t = .*P = \\(.*incomplete output left in .*\\.csv\\.partial"
             -P "${_expect_exit}")
   set_tests_properties(example.delta_compare.unreachable_reference_is_reported PROPERTIES LABELS example TIMEOUT 60)
+  # arm_force_position: a wall out of reach (x_w = 3 m: 2.16 m from the base, reach 1.85 m) and
+  # a reachable wall (x_w = 2.4 m) on which the reference path leaves the workspace at
+  # t = pi/2 stop the program before any simulation, naming the field, the value and the time.
+  add_test(NAME example.arm_force_position.wall_out_of_reach_is_reported
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:arm_force_position>
+            "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/arm_wall_out_of_reach;--duration;0.01;--wall-x;3"
+            -DEXPECT_EXIT=1 "-DEXPECT_STDERR=error: InclinedWall.x_intercept = 3 m .*the wall is out of reach: it passes 2.16"
+            -P "${_expect_exit}")
+  add_test(NAME example.arm_force_position.path_out_of_reach_is_reported
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:arm_force_position>
+            "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/arm_path_out_of_reach;--duration;0.01;--wall-x;2.4"
+            -DEXPECT_EXIT=1 "-DEXPECT_STDERR=error: WallTrajectoryParams: desired path out of reach: .* at t = 1.570796327 s"
+            -P "${_expect_exit}")
+  set_tests_properties(example.arm_force_position.wall_out_of_reach_is_reported
+    example.arm_force_position.path_out_of_reach_is_reported PROPERTIES LABELS example TIMEOUT 60)
 endif()

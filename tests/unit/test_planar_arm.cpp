@@ -549,4 +549,46 @@ TEST(PlanarArmValidation, MessagesNameFieldIndexAndValue) {
   EXPECT_NO_THROW(PlanarArmParams<6>::uniform(2.0, 6.0, 0.1).validate());
 }
 
+TEST(PlanarArmValidation, SurfaceOutOfReachIsRejectedNamingTheFieldAndTheDistance) {
+  const PlanarArmParams<2> p = PlanarArmParams<2>::two_link_paper();  // reach 0.35 … 1.85 m
+  // x_w = 3 m: the wall passes 3 sin(0.804) = 2.160411 m from the base.
+  const std::string far = invalid_argument_message([&] { Arm2 bad(p, InclinedWall<double>(0.804, 3.0)); });
+  EXPECT_NE(far.find("InclinedWall.x_intercept = 3 m (slope_angle = 0.804 rad): the wall is out of reach: it passes 2.16041"),
+            std::string::npos)
+      << far;
+  EXPECT_NE(far.find("[0.35, 1.85] m"), std::string::npos) << far;
+  // The same on the other side of the base (x_w < 0: the base is then behind the wall).
+  EXPECT_NE(invalid_argument_message([&] { Arm2 bad(p, InclinedWall<double>(0.804, -3.0)); }).find("out of reach"),
+            std::string::npos);
+  // The bound is where the contact stops existing at a regular pose: a wall 1 mm inside the
+  // reach is accepted and its closest point is reached by IK with J_φ ≠ 0; at the reach (the
+  // only contact pose would be the stretched, singular arm) and beyond, it is rejected.
+  const double s = std::sin(0.804);
+  const Arm2 near_edge(p, InclinedWall<double>(0.804, (1.85 - 1e-3) / s));
+  const Eigen::Vector2d foot = near_edge.surface().closest_point(Eigen::Vector2d::Zero());
+  daectl::Vector<double, 2> q;
+  ASSERT_EQ(near_edge.try_inverse_kinematics(foot, q), daectl::KinematicStatus::kOk);
+  EXPECT_GT(near_edge.constraint_jacobian(q).norm(), 1e-3);
+  EXPECT_NE(invalid_argument_message([&] { Arm2 bad(p, InclinedWall<double>(0.804, (1.85 + 1e-9) / s)); }).find("out of reach"),
+            std::string::npos);
+  // N links: reach Σ l = 1.85 m for the uniform default.
+  EXPECT_NE(invalid_argument_message([] { PlanarArm<6> bad(PlanarArmParams<6>{}, InclinedWall<double>(0.804, 2.6)); })
+                .find("passes 1.87"),
+            std::string::npos);
+  // Circles: entirely beyond the reach, or entirely inside the hole of radius |l1 − l2| = 0.35 m.
+  using CircleArm = PlanarArm<2, CircularSurface<double>>;
+  const std::string beyond =
+      invalid_argument_message([&] { CircleArm bad(p, CircularSurface<double>(Eigen::Vector2d(3.0, 0.0), 0.5)); });
+  EXPECT_NE(beyond.find("CircularSurface.radius = 0.5 m (|centre| = 3 m): the circle is out of reach: its points are 2.5 to 3.5 m"),
+            std::string::npos)
+      << beyond;
+  EXPECT_NE(invalid_argument_message([&] { CircleArm bad(p, CircularSurface<double>(Eigen::Vector2d(0.05, 0.0), 0.2)); })
+                .find("0.15 to 0.25 m from the base"),
+            std::string::npos);
+  EXPECT_NO_THROW(CircleArm(p, CircularSurface<double>(Eigen::Vector2d(0.0, 0.0), 1.0)));
+  EXPECT_DOUBLE_EQ(Arm2(p).reach(), 1.85);
+  EXPECT_DOUBLE_EQ(Arm2(p).inner_reach(), 0.35);
+  EXPECT_DOUBLE_EQ(PlanarArm<6>{}.inner_reach(), 0.0);
+}
+
 }  // namespace

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
+#include "daectl/controllers/sampled_force_sensor.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/trajectories/wall_trajectory.hpp"
@@ -36,8 +39,120 @@ TEST(WallTrajectory, StaysOnTheWallWithConsistentJointReferences) {
     EXPECT_EIGEN_NEAR(r.velocity, fd_v, 1e-7, 0.0);
     EXPECT_EIGEN_NEAR(r.acceleration, fd_a, 1e-6, 0.0);
   }
-  EXPECT_THROW(daectl::trajectories::WallTrajectory(arm, {.x0 = 2.5}), std::domain_error);
+  EXPECT_THROW(daectl::trajectories::WallTrajectory(arm, {.x0 = 2.5}), std::invalid_argument);
   EXPECT_THROW(daectl::trajectories::WallTrajectory(arm, {.amplitude = -1.0}), std::invalid_argument);
+}
+
+template <class F>
+std::string invalid_argument_message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+/// The number printed after `key` in `text` (NaN if absent).
+double number_after(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find(key);
+  return at == std::string::npos ? NAN : std::stod(text.substr(at + key.size()));
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(WallTrajectory, PathLeavingTheWorkspaceIsRejectedWithTheTime) {
+  const Arm arm;  // reach 0.35 … 1.85 m, default wall
+  // x_d ∈ [1.55, 1.75] m on the wall: the lower end (x_d = 1.75 at sin t = −1, t = 3π/2) is
+  // 1.915 m from the base, the upper end (t = π/2) 1.75 m.
+  const std::string m = invalid_argument_message([&] { daectl::trajectories::WallTrajectory r(arm, {.x0 = 1.65}); });
+  EXPECT_NE(m.find("WallTrajectoryParams: desired path out of reach"), std::string::npos) << m;
+  EXPECT_NE(m.find("x0 = 1.65 m"), std::string::npos) << m;
+  const double t = number_after(m, "at t = ");
+  EXPECT_NEAR(t, 1.5 * kPi, 1e-9) << m;
+  // Independently: the IK fails at the reported time and succeeds at the other end.
+  const double slope = std::tan(0.804);
+  auto on_wall = [&](double time) {
+    const double x = 1.65 - 0.1 * std::sin(time);
+    return Vector<double, 2>(x, slope * (1.0 - x));
+  };
+  Vector<double, 2> q;
+  EXPECT_EQ(arm.try_inverse_kinematics(on_wall(t), q), daectl::KinematicStatus::kUnreachable);
+  EXPECT_EQ(arm.try_inverse_kinematics(on_wall(0.5 * kPi), q), daectl::KinematicStatus::kOk);
+}
+
+TEST(WallTrajectory, PathOffTheWallIsRejectedAtTheStatedTolerance) {
+  const Arm arm;
+  const double slope = std::tan(0.804), cos_w = std::cos(0.804);
+  // y0 one centimetre above the wall: φ = −cos θ_w · 0.01 m at every t (reported at t = 3π/2,
+  // the first end of the stroke checked).
+  const double y0_wall = slope * (1.0 - 0.7);
+  const std::string m =
+      invalid_argument_message([&] { daectl::trajectories::WallTrajectory r(arm, {.y0 = y0_wall + 0.01}); });
+  EXPECT_NE(m.find("desired path off the wall"), std::string::npos) << m;
+  EXPECT_NEAR(number_after(m, "phi(X_d) = "), -0.01 * cos_w, 1e-10) << m;  // 10 printed digits
+  EXPECT_NE(m.find("y0 = 0.3213"), std::string::npos) << m;
+  EXPECT_FALSE(std::isnan(number_after(m, "at t = "))) << m;
+  // A stroke that is not along the wall (B = 0.2 m instead of A tan θ_w = 0.1038 m): φ grows
+  // with sin t; the worst point is an end of the stroke, t = π/2 or 3π/2.
+  const std::string tilt = invalid_argument_message([&] { daectl::trajectories::WallTrajectory r(arm, {.y_amplitude = 0.2}); });
+  const double t_tilt = number_after(tilt, "at t = ");
+  EXPECT_TRUE(std::abs(t_tilt - 0.5 * kPi) < 1e-9 || std::abs(t_tilt - 1.5 * kPi) < 1e-9) << tilt;
+  EXPECT_NEAR(std::abs(number_after(tilt, "phi(X_d) = ")), cos_w * (0.2 - 0.1 * slope), 1e-10) << tilt;
+  // The coefficients printed in arm-on-wall.md §7 (y_d = 0.311374 + 0.103791 sin t, six
+  // digits) are off the wall by up to 5e-7 m: rejected at the default 1e-9 m, accepted at
+  // 1e-6 m, and then the joint reference is off the wall by no more than that.
+  const daectl::trajectories::WallTrajectoryParams printed{.y0 = 0.311374, .y_amplitude = 0.103791};
+  EXPECT_NE(invalid_argument_message([&] { daectl::trajectories::WallTrajectory r(arm, printed); }).find("off the wall"),
+            std::string::npos);
+  daectl::trajectories::WallTrajectoryParams loose = printed;
+  loose.on_wall_tolerance = 1e-6;
+  const daectl::trajectories::WallTrajectory r(arm, loose);
+  for (double t = 0.0; t < 7.0; t += 0.1) EXPECT_LE(std::abs(arm.constraints(r.at(t).position)(0)), 1e-6);
+}
+
+TEST(WallTrajectory, PathThroughANearSingularIkConfigurationIsRejected) {
+  const Arm arm;
+  const double theta = 0.804;
+  // Stretched elbow: a stroke whose lower end is 1.8498 m from the base (|sin q2d| = 0.029,
+  // still reachable) at t = 3π/2.
+  const double d = std::sin(theta);  // distance of the default wall from the base (x_w = 1 m)
+  const double foot_x = d * std::sin(theta);
+  const double x_far = foot_x + std::cos(theta) * std::sqrt(1.8498 * 1.8498 - d * d);
+  const std::string m =
+      invalid_argument_message([&] { daectl::trajectories::WallTrajectory r(arm, {.x0 = x_far - 0.1}); });
+  EXPECT_NE(m.find("near-singular configuration of the IK (elbow stretched)"), std::string::npos) << m;
+  EXPECT_NEAR(number_after(m, "at t = "), 1.5 * kPi, 1e-9) << m;
+  const double cos_q2 = (1.8498 * 1.8498 - 1.1 * 1.1 - 0.75 * 0.75) / (2 * 1.1 * 0.75);
+  EXPECT_NEAR(number_after(m, "|sin q2d| = "), std::sqrt(1 - cos_q2 * cos_q2), 1e-6) << m;
+  // Accepted with a smaller margin (the reach is not exceeded).
+  EXPECT_NO_THROW(daectl::trajectories::WallTrajectory(arm, {.x0 = x_far - 0.1, .singularity_margin = 0.01}));
+  // Folded elbow: a wall 0.3529 m from the base (|l1 − l2| = 0.35 m); the stroke passes the
+  // foot of the perpendicular at t = 0, where |X_d| is smallest (the vertex of |X_d(s)|²).
+  const Arm close(daectl::models::PlanarArmParams<2>::two_link_paper(), daectl::models::InclinedWall<double>(theta, 0.49));
+  const double foot_close = close.surface().closest_point(Vector<double, 2>::Zero())(0);
+  const std::string f =
+      invalid_argument_message([&] { daectl::trajectories::WallTrajectory r(close, {.x0 = foot_close, .amplitude = 0.05}); });
+  EXPECT_NE(f.find("(elbow folded)"), std::string::npos) << f;
+  EXPECT_NEAR(number_after(f, "at t = "), 0.0, 1e-12) << f;
+  EXPECT_NEAR(number_after(f, "|X_d| = "), 0.49 * std::sin(theta), 1e-9) << f;
+}
+
+TEST(TsmForcePosition, SingularPartitionOnTheReferenceIsRejectedWithTheTime) {
+  const Arm arm;
+  // A stroke centred on the foot of the perpendicular, where X ∥ n̂ and ∂φ/∂q1 = 0 (§4): the
+  // shoulder cannot be the dependent joint there (at t = 0); the elbow can.
+  const double foot_x = arm.surface().closest_point(Vector<double, 2>::Zero())(0);
+  const daectl::trajectories::WallTrajectory ref(arm, {.x0 = foot_x});
+  TsmForcePositionGains g;
+  g.dependent_joint = 0;
+  const std::string m = invalid_argument_message([&] { TsmForcePosition c(arm, ref, g); });
+  EXPECT_NE(m.find("TsmForcePositionGains.dependent_joint = 0: the partition is singular on the reference at t = 0 s"),
+            std::string::npos)
+      << m;
+  EXPECT_GT(number_after(m, "|Omega| = |J_phi1/J_phi0| = "), TsmForcePosition::kMaxPartitionRatio) << m;
+  g.dependent_joint = 1;
+  EXPECT_NO_THROW(TsmForcePosition(arm, ref, g));
 }
 
 TEST(TsmForcePosition, PartitionAndExtendedErrorIdentities) {
@@ -103,6 +218,199 @@ TEST(TsmForcePosition, InvalidGainsNameTheField) {
   g = TsmForcePositionGains{};
   g.kd(1) = -3.0;
   EXPECT_THROW(TsmForcePosition(arm, ref, g), std::invalid_argument);
+}
+
+TEST(TsmForcePosition, RegularizedTerminalPowerIsC1AndExactOutsideItsWidth) {
+  // sig^p_δ (tsm_force_position.hpp): odd, equal to sig^p for |x| ≥ δ, value and slope
+  // continuous at |x| = δ, monotone, finite slope (3 − p)/2 δ^{p−1} at 0; slope against central
+  // differences inside and outside.
+  const double p = 11.0 / 13.0, delta = 1e-6;
+  auto exact = [&](double x) { return std::copysign(std::pow(std::abs(x), p), x); };
+  for (double x : {1e-6, 2e-6, 1e-3, 0.7, -1e-6, -0.3}) {
+    EXPECT_EQ(TsmForcePosition::smooth_sig(x, p, delta), exact(x)) << x;
+  }
+  const double below = std::nextafter(delta, 0.0);
+  EXPECT_NEAR(TsmForcePosition::smooth_sig(below, p, delta), exact(delta), 1e-15 * exact(delta));
+  EXPECT_NEAR(TsmForcePosition::smooth_sig_slope(below, p, delta), p * std::pow(delta, p - 1.0),
+              1e-9 * std::pow(delta, p - 1.0));
+  EXPECT_NEAR(TsmForcePosition::smooth_sig_slope(0.0, p, delta), 0.5 * (3.0 - p) * std::pow(delta, p - 1.0), 1e-12);
+  double previous = -std::numeric_limits<double>::infinity();
+  for (int k = -100; k <= 100; ++k) {
+    const double x = 1.2 * delta * k / 100.0;
+    const double v = TsmForcePosition::smooth_sig(x, p, delta);
+    EXPECT_EQ(v, -TsmForcePosition::smooth_sig(-x, p, delta)) << "odd at " << x;
+    EXPECT_GT(v, previous) << "monotone at " << x;
+    previous = v;
+    const double h = 1e-4 * delta;
+    const double fd = (TsmForcePosition::smooth_sig(x + h, p, delta) - TsmForcePosition::smooth_sig(x - h, p, delta)) / (2 * h);
+    EXPECT_NEAR(TsmForcePosition::smooth_sig_slope(x, p, delta), fd, 1e-5 * std::abs(fd) + 1e-3) << x;
+  }
+  // δ = 0 is the exact power (the sampled set).
+  EXPECT_EQ(TsmForcePosition::smooth_sig(1e-9, p, 0.0), exact(1e-9));
+  EXPECT_EQ(TsmForcePositionGains::sampled_set().smoothing_position, 0.0);
+  TsmForcePositionGains g;
+  g.smoothing_velocity = -1e-6;
+  EXPECT_THROW(g.validate(), std::invalid_argument);
+}
+
+}  // namespace
+
+namespace {
+
+using daectl::controllers::DesiredSurface;
+
+/// Evaluates the controller at time t with a fixed measurement and the latched S_p(t0) = s0,
+/// S_F(t0) = sf0 (state entries 3 and 4); only the desired surfaces depend on t then.
+daectl::controllers::TsmForcePositionTerms terms_at(const TsmForcePosition& c, double t, double s0, double sf0) {
+  const Arm arm;
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = arm.inverse_kinematics(c.reference().at(0.0).cartesian + 0.02 * arm.surface().tangent());
+  y.lambda(0) = 20.0;
+  TsmForcePosition::State x = TsmForcePosition::State::Zero();
+  x(3) = s0;
+  x(4) = sf0;
+  return c.terms(t, y, x);
+}
+
+TEST(TsmForcePosition, TerminalDesiredSurfaceO2ReachesZeroInFiniteTime) {
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  TsmForcePositionGains g;
+  g.desired_surface = DesiredSurface::kTerminal;
+  g.terminal_exponent = 0.7;
+  g.terminal_rate_p = 3.0;
+  g.terminal_rate_f = 5.0;
+  const double t0 = 0.4;
+  const TsmForcePosition c(arm, ref, g, t0);
+  const double a = g.terminal_exponent;
+  for (double s0 : {0.3, -0.3, 2.0, -1e-3}) {
+    const double sf0 = -0.5 * s0;
+    // t_d = t0 + |S0|^{1−a}/(b (1 − a)) (arm-on-wall.md §6.3).
+    const double td_p = t0 + std::pow(std::abs(s0), 1 - a) / (g.terminal_rate_p * (1 - a));
+    const double td_f = t0 + std::pow(std::abs(sf0), 1 - a) / (g.terminal_rate_f * (1 - a));
+    // (C2) S_d(t0) = S(t0).
+    EXPECT_DOUBLE_EQ(terms_at(c, t0, s0, sf0).s_dp, s0);
+    EXPECT_DOUBLE_EQ(terms_at(c, t0, s0, sf0).s_df, sf0);
+    // The defining ODE Ṡ_d = −b sig^a(S_d): the reported Ṡ_d obeys it and equals a central
+    // difference of S_d in time, on [t0, t_d).
+    for (double frac : {0.0, 0.2, 0.5, 0.9, 0.99}) {
+      const double t = t0 + frac * (td_p - t0) + (frac == 0.0 ? 1e-6 : 0.0);
+      const auto e = terms_at(c, t, s0, sf0);
+      const double sd = e.s_dp;
+      EXPECT_NEAR(e.s_dp_dot, -g.terminal_rate_p * std::copysign(std::pow(std::abs(sd), a), sd), 1e-13);
+      const double h = 1e-7 * (td_p - t0);
+      const double fd = (terms_at(c, t + h, s0, sf0).s_dp - terms_at(c, t - h, s0, sf0).s_dp) / (2 * h);
+      EXPECT_NEAR(e.s_dp_dot, fd, 1e-6 * (std::abs(fd) + 1e-3)) << "s0 = " << s0 << ", t = " << t;
+      EXPECT_EQ(std::signbit(sd), std::signbit(s0)) << "S_d keeps the sign of S0 before t_d";
+      EXPECT_LT(std::abs(sd), std::abs(s0) + 1e-15);
+    }
+    // (C3) Exactly zero from t_d on, and not before: S_d(t_d − ε) = sign(S0) (b (1 − a) ε)^{1/(1−a)}.
+    for (double eps : {1e-2, 1e-4}) {
+      const double dt = eps * (td_p - t0);
+      const auto before = terms_at(c, td_p - dt, s0, sf0);
+      const double expected = std::copysign(std::pow(g.terminal_rate_p * (1 - a) * dt, 1 / (1 - a)), s0);
+      EXPECT_NEAR(before.s_dp, expected, 1e-9 * std::abs(expected) + 1e-14) << "s0 = " << s0;
+      EXPECT_NE(before.s_dp, 0.0);
+    }
+    for (double after : {1e-9, 1e-3, 5.0}) {
+      const auto e = terms_at(c, td_p + after, s0, sf0);
+      EXPECT_EQ(e.s_dp, 0.0) << "s0 = " << s0 << ", t = t_d + " << after;
+      EXPECT_EQ(e.s_dp_dot, 0.0);
+      EXPECT_EQ(terms_at(c, td_f + after, s0, sf0).s_df, 0.0);
+    }
+    // (C1) and the smoothness needed inside the residual: Ṡ_d → 0 continuously at t_d.
+    EXPECT_LT(std::abs(terms_at(c, td_p - 1e-6, s0, sf0).s_dp_dot), 1e-3);
+  }
+  // O4 with the same start never reaches zero, and obeys Ṡ_d = −κ S_d.
+  const TsmForcePosition o4(arm, ref, TsmForcePositionGains{}, t0);
+  const auto e4 = terms_at(o4, t0 + 1.0, 0.3, 0.0);
+  EXPECT_NEAR(e4.s_dp, 0.3 * std::exp(-20.0), 1e-20);
+  EXPECT_DOUBLE_EQ(e4.s_dp_dot, -20.0 * e4.s_dp);
+  EXPECT_GT(e4.s_dp, 0.0);
+}
+
+TEST(TsmForcePosition, TerminalDesiredSurfaceApproachesO4AsTheExponentTendsToOne) {
+  // With a = 1 − ε: ln(S_d/S0) = (1/ε) ln(1 − b ε τ |S0|^{−ε}) = −b τ + ε (b τ ln|S0| − (b τ)²/2) + O(ε²),
+  // so O2 with b = κ tends to O4, and the gap to O4 is ε |S_O4| |b τ ln|S0| − (b τ)²/2| to first order.
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  TsmForcePositionGains g;
+  g.desired_surface = DesiredSurface::kTerminal;
+  g.terminal_rate_p = 20.0;
+  const TsmForcePosition o4(arm, ref);
+  const double s0 = 0.3, tau = 0.1, bt = 20.0 * tau;
+  const double s_o4 = terms_at(o4, tau, s0, 0.0).s_dp;
+  EXPECT_NEAR(s_o4, s0 * std::exp(-bt), 1e-16);
+  const double slope = std::abs(s_o4) * std::abs(bt * std::log(s0) - 0.5 * bt * bt);
+  for (double eps : {1e-2, 1e-3, 1e-4}) {
+    g.terminal_exponent = 1.0 - eps;
+    const TsmForcePosition o2(arm, ref, g);
+    const double gap = std::abs(terms_at(o2, tau, s0, 0.0).s_dp - s_o4);
+    EXPECT_NEAR(gap / eps, slope, 0.05 * slope * (eps / 1e-2)) << "a = 1 - " << eps;  // O(ε) remainder
+  }
+}
+
+TEST(TsmForcePosition, TerminalSurfaceStartsWithoutReachingPhaseOnTheTask) {
+  // On the task of §7 (start 5 cm up the wall, at rest) S_p(t0) ≈ 0.30 rad/s, so the default
+  // O2 gains (a = 11/13, b = 20) give t_d ≈ 0.27 s; S_qp(t0) = S_qF(t0) = 0 as with O4.
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  TsmForcePositionGains g;
+  g.desired_surface = DesiredSurface::kTerminal;
+  const TsmForcePosition c(arm, ref, g);
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * arm.surface().tangent());
+  y.lambda(0) = 3.0;
+  const TsmForcePosition::State x0 = c.initial_state(0.0, y);
+  const auto e = c.terms(0.0, y, x0);
+  EXPECT_NEAR(e.s_qp, 0.0, 1e-15);
+  EXPECT_NEAR(e.s_qf, 0.0, 1e-15);
+  EXPECT_NEAR(x0(3), 0.30, 0.01);
+  const double a = g.terminal_exponent;
+  const double td = std::pow(std::abs(x0(3)), 1 - a) / (g.terminal_rate_p * (1 - a));
+  EXPECT_NEAR(td, 0.27, 0.01);
+  g.terminal_exponent = 0.5;
+  EXPECT_THROW(TsmForcePosition(arm, ref, g), std::invalid_argument);
+  g.terminal_exponent = 0.8;
+  g.terminal_rate_p = 0.0;
+  EXPECT_THROW(TsmForcePosition(arm, ref, g), std::invalid_argument);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(SampledForceSensor, UsesThePreviousReadingAndAdvancesTheInnerStateWithIt) {
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  const TsmForcePosition inner(arm, ref, TsmForcePositionGains::sampled_set());
+  using Sensor = daectl::controllers::SampledForceSensor<TsmForcePosition>;
+  static_assert(!daectl::feeds_through_multipliers<Sensor>());
+  static_assert(daectl::SampledController<Sensor, 2, 1, 2>);
+  const Sensor previous(inner, daectl::controllers::ForceMeasurement::kPreviousSample);
+  const Sensor current(inner, daectl::controllers::ForceMeasurement::kAtSampleBeforeUpdate);
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * arm.surface().tangent());
+  y.lambda(0) = 17.0;
+  Sensor::State x = previous.initial_state(0.0, y);
+  EXPECT_EQ(x(TsmForcePosition::kNumStates), 17.0) << "the first stored reading is the force at t0";
+  // Next sample: the plant force is now 23, the controller still sees 17.
+  daectl::PlantMeasurement<2, 1> y1 = y;
+  y1.lambda(0) = 23.0;
+  daectl::PlantMeasurement<2, 1> seen = y1;
+  seen.lambda(0) = 17.0;
+  const TsmForcePosition::State xi = x.head<TsmForcePosition::kNumStates>();
+  EXPECT_EIGEN_NEAR(previous.compute(1e-3, y1, x).u, inner.compute(1e-3, seen, xi).u, 0.0, 0.0);
+  EXPECT_EIGEN_NEAR(current.compute(1e-3, y1, x).u, inner.compute(1e-3, y1, xi).u, 0.0, 0.0);
+  // The force changes U (through q̈_cont and S_vF), so the two readings give different torques.
+  EXPECT_GT((previous.compute(1e-3, y1, x).u - current.compute(1e-3, y1, x).u).norm(), 1e-6);
+  // advance_state: ΔF integrates the force the controller saw (17 − λ_d), then 23 is stored.
+  TsmForcePosition::State xi_expected = xi;
+  inner.advance_state(1e-3, 1e-3, seen, xi_expected);
+  previous.advance_state(1e-3, 1e-3, y1, x);
+  EXPECT_EIGEN_NEAR(x.head<TsmForcePosition::kNumStates>(), xi_expected, 0.0, 0.0);
+  EXPECT_NEAR(x(2), 1e-3 * (17.0 - ref.at(1e-3).force), 1e-15);
+  EXPECT_EQ(x(TsmForcePosition::kNumStates), 23.0);
 }
 
 }  // namespace

@@ -9,8 +9,13 @@
 /// Surfaces (Δq_I = q_I − q_dI, ΔF = ∫(λ − λ_d)):
 /// \f[ S_p = \Delta\dot q_I + \alpha\,\mathrm{sig}^r(\Delta q_I),\quad S_{qp} = S_p - S_{dp},
 ///     S_{vp} = S_{qp} + K_1\sigma_p,\quad S_{qF} = \Delta F - S_{dF},\ S_{vF} = S_{qF} + K_2\sigma_F \f]
-/// with the O4 desired surfaces S_dp = S_p(t0) e^{−κ_p (t−t0)}, S_dF = S_F(t0) e^{−κ_F (t−t0)}
-/// (no reaching phase: S_qp(t0) = S_qF(t0) = 0). Nominal reference and control (§6.4–§6.6):
+/// with the desired surfaces of §6.3 (no reaching phase: S_qp(t0) = S_qF(t0) = 0 for both):
+/// - O4 (default, `DesiredSurface::kExponential`): S_d = S(t0) e^{−κ (t−t0)}, Ṡ_d = −κ S_d;
+/// - O2 (`DesiredSurface::kTerminal`): Ṡ_d = −b sig^a(S_d), 1/2 < a < 1, in closed form
+///   S_d(t) = sign(S0) (|S0|^{1−a} − b (1 − a)(t − t0))^{1/(1−a)} for t < t_d and 0 after
+///   t_d = t0 + |S0|^{1−a}/(b (1 − a)): S_d reaches 0 in finite time, and a > 1/2 makes
+///   d/dt Ṡ_d = a b² sig^{2a−1}(S_d) continuous there (S_d ∈ C², Ṡ_d ∈ C¹ as q̈_cont needs).
+/// Nominal reference and control (§6.4–§6.6):
 /// \f[ \dot q_r = Q[\dot q_{dI} - \alpha\,\mathrm{sig}^r(\Delta q_I) + S_{dp} - K_1\sigma_p]
 ///              + \beta J_\varphi^T[\Delta F - S_{dF} + K_2\sigma_F],\qquad S = \dot q - \dot q_r, \f]
 /// \f[ U = Y_c\hat\Theta - K_d\,\mathrm{sig}^c(S) - Y_c\Theta^*\mathrm{sat}_\varepsilon(Y_c^T S)
@@ -33,6 +38,18 @@
 /// Θ̂ = 0, Θ* = 1.1 |Θ| (the literal reading). With the smooth σ̇ (tanh) the law is C¹ away
 /// from S = 0 and may run inside the residual; sig^c has an unbounded slope at 0, which caps
 /// the usable sampling period (§9.4).
+///
+/// **Regularized terminal powers** [choice, not in the paper]: inside |x| < δ the powers
+/// sig^r(Δq_I), sig^c(S_i) and sig^d(S_vF) are replaced by the odd cubic that matches value and
+/// slope at |x| = δ (arm-on-wall.md §9.3 discusses the singular slope):
+/// [ \mathrm{sig}^p_\delta(x) = \delta^pig(	frac{3-p}{2}\,u - 	frac{1-p}{2}\,u^3ig),\ u = x/\delta, ]
+/// C¹, monotone, with the finite slope (3 − p)/2 δ^{p−1} at 0. Terminal (finite-time) behaviour
+/// is kept above δ; below it the loop is linear. Inside the DAE residual the exact powers make
+/// IDA's Newton iteration fail for small changes of rtol once Δq_I has converged (the
+/// continuous Set C run completed only at rtol = 1e-9 exactly, failing at 0.999e-9, 1.00001e-9,
+/// 1e-8 and 1e-10); with δ = 1e-6 (rad, rad/s, N·m²·s) it runs at every rtol in 1e-7 … 1e-10
+/// with the same errors (docs/arm-force-position.md). Set C uses δ = 1e-6; Set S (sampled,
+/// where the exact law is fine and δ costs accuracy) uses δ = 0, the exact powers.
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -52,6 +69,12 @@
 
 namespace daectl::controllers {
 
+/// The desired dynamic surfaces S_dp, S_dF of arm-on-wall.md §6.3.
+enum class DesiredSurface {
+  kExponential,  ///< O4: S_d = S(t0) e^{−κ (t − t0)} (default; the paper's simulation)
+  kTerminal,     ///< O2: Ṡ_d = −b sig^a(S_d), zero from t_d = t0 + |S(t0)|^{1−a}/(b(1 − a)) on
+};
+
 enum class ParameterEstimate {
   kNominal,  ///< Θ̂ = 1.1 Θ, Θ* = 0.1 |Θ| (default)
   kLiteral,  ///< Θ̂ = 0, Θ* = 1.1 |Θ| (the robust term alone)
@@ -69,16 +92,30 @@ struct TsmForcePositionGains {
   double d = 13.0 / 15.0;              ///< exponent of sig^d(S_vF), (1/2, 1) [choice]
   double kappa_p = 20.0;               ///< O4 decay of S_dp [1/s] [choice]
   double kappa_f = 20.0;               ///< O4 decay of S_dF [1/s] [choice]
+  DesiredSurface desired_surface = DesiredSurface::kExponential;
+  /// O2 exponent a ∈ (1/2, 1) [choice: 11/13, the odd/odd ratio of r].
+  double terminal_exponent = 11.0 / 13.0;
+  /// O2 rate b of S_dp [(rad/s)^{1−a}/s] [choice: 20, so t_d = 0.27 s on the task, where
+  /// S_p(t0) = 0.30 rad/s; O4 with κ_p = 20 is at e^{−5.4} then. As a → 1, O2 → O4 with κ = b].
+  double terminal_rate_p = 20.0;
+  double terminal_rate_f = 20.0;  ///< O2 rate b of S_dF [(N·m²·s)^{1−a}/s] [choice]
   double epsilon = 0.1;                ///< sat widths ε_i (all seven) [choice]
   double mu = 20.0;                    ///< tanh_μ slope [choice]
   double sigma_slope = 1e3;            ///< k_σ of σ̇ = tanh(k_σ S_q); +inf: sgn [choice]
   int dependent_joint = 1;             ///< 0 shoulder, 1 elbow [choice]
   ParameterEstimate estimate = ParameterEstimate::kNominal;
+  /// Widths δ of the regularized terminal powers (file comment); 0 = the exact power [choice].
+  double smoothing_position = 1e-6;  ///< δ of sig^r(Δq_I) [rad]
+  double smoothing_velocity = 1e-6;  ///< δ of sig^c(S_i) [rad/s]
+  double smoothing_force = 1e-6;     ///< δ of sig^d(S_vF) [N·m²·s]
 
-  /// Set S of §8: Set C with K_d = 100 for the sampled loop at Ts = 1 ms.
+  /// Set S of §8: Set C with K_d = 100 for the sampled loop at Ts = 1 ms, exact powers (δ = 0).
   static TsmForcePositionGains sampled_set() {
     TsmForcePositionGains g;
     g.kd = Vector<double, 2>(100.0, 100.0);
+    g.smoothing_position = 0.0;
+    g.smoothing_velocity = 0.0;
+    g.smoothing_force = 0.0;
     return g;
   }
 
@@ -97,8 +134,16 @@ struct TsmForcePositionGains {
     positive("eta", eta);
     positive("kappa_p", kappa_p);
     positive("kappa_f", kappa_f);
+    positive("terminal_rate_p", terminal_rate_p);
+    positive("terminal_rate_f", terminal_rate_f);
     positive("epsilon", epsilon);
     positive("mu", mu);
+    auto non_negative = [&](const std::string& field, double v) {
+      if (!(std::isfinite(v) && v >= 0.0)) bad(field, v, "must be non-negative and finite");
+    };
+    non_negative("smoothing_position", smoothing_position);
+    non_negative("smoothing_velocity", smoothing_velocity);
+    non_negative("smoothing_force", smoothing_force);
     if (!(sigma_slope > 0.0)) bad("sigma_slope", sigma_slope, "must be positive (+inf selects sgn)");
     auto exponent = [&](const char* field, double v) {
       if (!(v > 0.5 && v < 1.0)) bad(field, v, "must be in (1/2, 1)");
@@ -106,6 +151,7 @@ struct TsmForcePositionGains {
     exponent("r", r);
     exponent("c", c);
     exponent("d", d);
+    exponent("terminal_exponent", terminal_exponent);
     if (dependent_joint != 0 && dependent_joint != 1) bad("dependent_joint", dependent_joint, "must be 0 or 1");
   }
 };
@@ -117,6 +163,7 @@ struct TsmForcePositionTerms {
   Vector<double, 2> q_basis = Vector<double, 2>::Zero();  ///< Q
   double s_p = 0, s_dp = 0, s_qp = 0, s_vp = 0;
   double s_f = 0, s_df = 0, s_qf = 0, s_vf = 0;
+  double s_dp_dot = 0, s_df_dot = 0;  ///< Ṡ_dp, Ṡ_dF
   Vector<double, 2> qdot_r = Vector<double, 2>::Zero();
   Vector<double, 2> qddot_cont = Vector<double, 2>::Zero();
   Vector<double, 2> s = Vector<double, 2>::Zero();  ///< S = q̇ − q̇_r
@@ -134,11 +181,20 @@ class TsmForcePosition {
   using Measurement = PlantMeasurement<2, 1>;
   using Output = ControlOutput<2>;
 
-  /// `controller_model` supplies the geometry and the nominal Θ; throws on invalid gains.
+  /// Largest accepted |Ω| = |J_φI/J_φD| on the reference [choice]: beyond it the dependent
+  /// joint moves more than 100× the independent one and the partition is nearly singular
+  /// (J_φD → 0). On the task |Ω| ≤ 0.61 with the elbow dependent and ≤ 6 with the shoulder.
+  static constexpr double kMaxPartitionRatio = 100.0;
+
+  /// `controller_model` supplies the geometry and the nominal Θ. Throws std::invalid_argument
+  /// on invalid gains, and when the partition of §5 is (nearly) singular somewhere on the
+  /// reference, naming the dependent joint and the time (the reference is scanned over one
+  /// period at 1000 points, its end included).
   TsmForcePosition(const Arm& controller_model, trajectories::WallTrajectory reference, TsmForcePositionGains gains = {},
                    double start_time = 0.0)
       : model_(controller_model), reference_(std::move(reference)), gains_(gains), t0_(start_time) {
     gains_.validate();
+    check_partition_on_reference();
     const Vector<double, 7> theta = model_.parameter_vector();
     if (gains_.estimate == ParameterEstimate::kNominal) {
       theta_hat_ = 1.1 * theta;
@@ -157,7 +213,7 @@ class TsmForcePosition {
     const int i = independent();
     const double dq = y.q(i) - ref.position(i);
     const double ddq = y.v(i) - ref.velocity(i);
-    x(3) = ddq + gains_.alpha * sig(dq, gains_.r);
+    x(3) = ddq + gains_.alpha * smooth_sig(dq, gains_.r, gains_.smoothing_position);  // = S_p(t0)
     return x;
   }
 
@@ -204,18 +260,16 @@ class TsmForcePosition {
     // Errors and surfaces (§6.2–§6.3).
     const double err = q(I) - ref.position(I);
     const double derr = dq(I) - ref.velocity(I);
-    const double sig_r = sig(err, g.r);
+    const double sig_r = smooth_sig(err, g.r, g.smoothing_position);
     const double sigma_p = x(0), sigma_f = x(1), delta_f = x(2);
-    const double decay_p = std::exp(-g.kappa_p * (t - t0_));
-    const double decay_f = std::exp(-g.kappa_f * (t - t0_));
     e.s_p = derr + g.alpha * sig_r;
-    e.s_dp = x(3) * decay_p;
-    const double s_dp_dot = -g.kappa_p * e.s_dp;
+    desired_surface(t, x(3), g.kappa_p, g.terminal_rate_p, e.s_dp, e.s_dp_dot);
+    const double s_dp_dot = e.s_dp_dot;
     e.s_qp = e.s_p - e.s_dp;
     e.s_vp = e.s_qp + g.k1 * sigma_p;
     e.s_f = delta_f;
-    e.s_df = x(4) * decay_f;
-    const double s_df_dot = -g.kappa_f * e.s_df;
+    desired_surface(t, x(4), g.kappa_f, g.terminal_rate_f, e.s_df, e.s_df_dot);
+    const double s_df_dot = e.s_df_dot;
     e.s_qf = e.s_f - e.s_df;
     e.s_vf = e.s_qf + g.k2 * sigma_f;
 
@@ -224,8 +278,8 @@ class TsmForcePosition {
     const double inner_f = delta_f - e.s_df + g.k2 * sigma_f;
     e.qdot_r = qb * inner_p + g.beta * jphi_t * inner_f;
     e.s = dq - e.qdot_r;
-    // d/dt sig^r(Δq) = r |Δq|^(r−1) Δq̇, with |Δq| floored at 1e-12 (§9.3).
-    const double dsig_r = g.r * std::pow(std::max(std::abs(err), 1e-12), g.r - 1.0) * derr;
+    // d/dt sig^r(Δq) = r |Δq|^(r−1) Δq̇ (|Δq| floored at 1e-12 for the exact power, §9.3).
+    const double dsig_r = smooth_sig_slope(err, g.r, g.smoothing_position) * derr;
     const double tanh_qp = std::tanh(g.mu * e.s_qp);
     const double tanh_qf = std::tanh(g.mu * e.s_qf);
     e.qddot_cont = qb_dot * inner_p + qb * (ref.acceleration(I) - g.alpha * dsig_r + s_dp_dot - g.k1 * tanh_qp) +
@@ -238,9 +292,9 @@ class TsmForcePosition {
     Vector<double, 7> sat;
     for (int k = 0; k < 7; ++k) sat(k) = ys(k) / (std::abs(ys(k)) + g.epsilon);
     Vector<double, 2> sig_c;
-    for (int k = 0; k < 2; ++k) sig_c(k) = g.kd(k) * sig(e.s(k), g.c);
+    for (int k = 0; k < 2; ++k) sig_c(k) = g.kd(k) * smooth_sig(e.s(k), g.c, g.smoothing_velocity);
     e.u = yc * theta_hat_ - sig_c - yc * theta_star_.cwiseProduct(sat) +
-          jphi_pinv_t * (-ref.force + g.eta * sig(e.s_vf, g.d) - s_df_dot + g.k2 * tanh_qf);
+          jphi_pinv_t * (-ref.force + g.eta * smooth_sig(e.s_vf, g.d, g.smoothing_force) - s_df_dot + g.k2 * tanh_qf);
     if (!e.u.allFinite()) {
       e.u.setZero();
       e.status = ControlStatus::kNotFinite;
@@ -295,6 +349,26 @@ class TsmForcePosition {
 
  private:
   [[nodiscard]] int independent() const noexcept { return 1 - gains_.dependent_joint; }
+
+  void check_partition_on_reference() const {
+    const double period = std::isfinite(reference_.period()) ? reference_.period() : 0.0;
+    const int D = gains_.dependent_joint, I = independent();
+    constexpr int kPoints = 1000;
+    for (int k = 0; k <= kPoints; ++k) {
+      const double t = t0_ + period * k / kPoints;
+      const trajectories::ArmWallReference ref = reference_.at(t);
+      const Matrix<double, 1, 2> jphi = model_.constraint_jacobian(ref.position);
+      if (!(std::abs(jphi(I)) <= kMaxPartitionRatio * std::abs(jphi(D)))) {
+        std::ostringstream os;
+        os.precision(10);
+        os << "TsmForcePositionGains.dependent_joint = " << D << ": the partition is singular on the reference at t = " << t
+           << " s: J_phi(q_d) = " << format_vector(jphi) << " m/rad, |Omega| = |J_phi" << I << "/J_phi" << D << "| = "
+           << std::abs(jphi(I) / jphi(D)) << " above " << kMaxPartitionRatio
+           << " (choose the joint with the larger |dphi/dq_j| as dependent, arm-on-wall.md §5)";
+        throw std::invalid_argument(os.str());
+      }
+    }
+  }
   [[nodiscard]] State rates(const TsmForcePositionTerms& e, const Measurement& y) const noexcept {
     State dx = State::Zero();
     if (e.status != ControlStatus::kOk && e.status != ControlStatus::kNotFinite) return dx;
@@ -304,6 +378,41 @@ class TsmForcePosition {
     return dx;
   }
   static double sig(double x, double p) noexcept { return std::copysign(std::pow(std::abs(x), p), x); }
+
+ public:
+  /// sig^p_δ(x): sig^p(x) for |x| ≥ δ, the matching odd cubic inside (file comment); δ = 0: sig^p.
+  [[nodiscard]] static double smooth_sig(double x, double p, double delta) noexcept {
+    if (!(std::abs(x) < delta)) return sig(x, p);
+    const double u = x / delta;
+    return std::pow(delta, p) * (0.5 * (3.0 - p) * u - 0.5 * (1.0 - p) * u * u * u);
+  }
+  /// d sig^p_δ/dx; for δ = 0, p |x|^{p−1} with |x| floored at 1e-12.
+  [[nodiscard]] static double smooth_sig_slope(double x, double p, double delta) noexcept {
+    if (!(std::abs(x) < delta)) return p * std::pow(std::max(std::abs(x), 1e-12), p - 1.0);
+    const double u = x / delta;
+    return std::pow(delta, p - 1.0) * (0.5 * (3.0 - p) - 1.5 * (1.0 - p) * u * u);
+  }
+
+ private:
+
+  /// S_d(t) and Ṡ_d(t) from the latched S(t0) = s0 (§6.3): O4 with decay κ, or O2 with rate b.
+  void desired_surface(double t, double s0, double kappa, double b, double& s_d, double& s_d_dot) const noexcept {
+    const double tau = t - t0_;
+    if (gains_.desired_surface == DesiredSurface::kExponential) {
+      s_d = s0 * std::exp(-kappa * tau);
+      s_d_dot = -kappa * s_d;
+      return;
+    }
+    const double a = gains_.terminal_exponent;
+    const double base = std::pow(std::abs(s0), 1.0 - a) - b * (1.0 - a) * tau;  // |S_d|^{1−a}
+    if (base > 0.0) {
+      s_d = std::copysign(std::pow(base, 1.0 / (1.0 - a)), s0);
+      s_d_dot = -b * sig(s_d, a);
+    } else {
+      s_d = 0.0;  // t ≥ t_d (and S0 = 0)
+      s_d_dot = 0.0;
+    }
+  }
   [[nodiscard]] double sigma_rate(double s) const noexcept {
     if (std::isinf(gains_.sigma_slope)) return s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0);
     return std::tanh(gains_.sigma_slope * s);

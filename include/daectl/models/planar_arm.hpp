@@ -62,6 +62,7 @@
 /// `regressor` Y with Y Θ = H a + C(q, q̇) v + B0 v + G (§3, PV2001 eq. 3).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -195,9 +196,12 @@ class PlanarArm {
   using Jacobian = Matrix<Scalar, 2, N>;
   using ConstraintJacobian = Matrix<Scalar, 1, N>;
 
-  /// Validates the parameters (throws std::invalid_argument naming field, index and value).
+  /// Validates the parameters (throws std::invalid_argument naming field, index and value)
+  /// and, for the built-in surfaces, that the surface cuts the reachable annulus
+  /// (`check_surface_in_reach`).
   explicit PlanarArm(const Params& p = Params{}, const Surface& surface = Surface{}) : params_(p), surface_(surface) {
     params_.validate();
+    check_surface_in_reach();
     // Inertial constants of the absolute-angle form (file comment).
     Scalar mass_beyond(0.0);  // Σ_{i>j} m_i
     for (int j = N - 1; j >= 0; --j) {
@@ -216,6 +220,55 @@ class PlanarArm {
 
   const Params& params() const noexcept { return params_; }
   const Surface& surface() const noexcept { return surface_; }
+
+  /// Outer radius of the reachable annulus, Σ l_i [m] (the stretched arm).
+  double reach() const {
+    double sum = 0.0;
+    for (int i = 0; i < N; ++i) sum += scalar_value(params_.link_length(i));
+    return sum;
+  }
+  /// Inner radius of the reachable annulus, max(0, 2 max_i l_i − Σ l_i) [m] (the folded arm).
+  double inner_reach() const {
+    double longest = 0.0;
+    for (int i = 0; i < N; ++i) longest = std::max(longest, scalar_value(params_.link_length(i)));
+    return std::max(0.0, 2.0 * longest - reach());
+  }
+
+  /// Throws std::invalid_argument when the end effector cannot be put on the surface at a
+  /// regular pose. The end effector reaches exactly the annulus inner_reach() ≤ |X| ≤ reach();
+  /// on its boundary the arm is stretched or folded and J_φ = 0 there (the contact cannot be
+  /// controlled), so the surface must cross the open annulus:
+  /// - `InclinedWall` (a line at signed distance d = x_w sin θ_w from the base): |d| < reach();
+  /// - `CircularSurface` (centre c, radius ρ; |X| on it spans [||c| − ρ|, |c| + ρ]):
+  ///   ||c| − ρ| < reach() and |c| + ρ > inner_reach().
+  /// A user surface is not checked (a start pose that cannot be projected onto it fails in
+  /// daectl::sim::project_positions).
+  void check_surface_in_reach() const {
+    const double outer = reach(), inner = inner_reach();
+    const std::string annulus =
+        "the arm reaches the annulus [" + daectl::format_number(inner) + ", " + daectl::format_number(outer) +
+        "] m around the base (sum of link_length " + daectl::format_number(outer) + " m)";
+    if constexpr (std::is_same_v<Surface, InclinedWall<Scalar>>) {
+      const double d = scalar_value(surface_.distance_from_origin());
+      if (!(std::abs(d) < outer)) {
+        throw std::invalid_argument(
+            "InclinedWall.x_intercept = " + daectl::format_number(scalar_value(surface_.x_intercept())) +
+            " m (slope_angle = " + daectl::format_number(scalar_value(surface_.slope_angle())) +
+            " rad): the wall is out of reach: it passes " + daectl::format_number(std::abs(d)) +
+            " m from the base (|x_intercept sin(slope_angle)|) but " + annulus +
+            "; the wall must pass closer than the reach");
+      }
+    } else if constexpr (std::is_same_v<Surface, CircularSurface<Scalar>>) {
+      const double c = std::hypot(scalar_value(surface_.centre()(0)), scalar_value(surface_.centre()(1)));
+      const double rho = scalar_value(surface_.radius());
+      if (!(std::abs(c - rho) < outer && c + rho > inner)) {
+        throw std::invalid_argument("CircularSurface.radius = " + daectl::format_number(rho) + " m (|centre| = " +
+                                    daectl::format_number(c) + " m): the circle is out of reach: its points are " +
+                                    daectl::format_number(std::abs(c - rho)) + " to " + daectl::format_number(c + rho) +
+                                    " m from the base but " + annulus);
+      }
+    }
+  }
 
   /// θ = T q: absolute link angles [rad] (also θ̇ = T q̇).
   static Coordinates absolute_angles(const Coordinates& q) {
