@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "common/metrics_table.hpp"
 #include "common/program.hpp"
 #include "daectl/controllers/sampled_force_sensor.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
@@ -187,37 +188,19 @@ std::vector<double> metric_values(const Metrics& r) {
           double(r.ida.error_test_failures), r.us_per_ms};
 }
 
-void print_table(const std::vector<Metrics>& runs, const Options& o) {
+/// One column (CSV row) per variant run; the CSV index is the variant's position in all_variants().
+examples::MetricsTable metrics_table(const std::vector<Metrics>& runs, const std::vector<int>& indices) {
+  examples::MetricsTable table(metric_names());
+  for (std::size_t k = 0; k < runs.size(); ++k) table.add_run(runs[k].name, indices[k], metric_values(runs[k]));
+  return table;
+}
+
+void print_table(const std::vector<Metrics>& runs, const std::vector<int>& indices, const Options& o) {
   std::cout << "Two-link arm on the inclined wall, " << o.duration << " s, Ts = " << o.sample_period * 1e3
             << " ms, perturbation p0 = " << o.perturbation << " N m (variants marked 'pert'), noise sigma = " << o.noise
             << " N m, mismatch " << o.mismatch << ", rtol " << o.rtol << ", desired surface " << o.desired_surface
             << "\nerrors 'after' are over t >= 2 s; lambda in N m^2\n\n";
-  const std::vector<std::string>& names = metric_names();
-  std::cout << std::left << std::setw(28) << "metric";
-  for (const auto& r : runs) std::cout << std::right << std::setw(20) << r.name;
-  std::cout << "\n";
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    std::cout << std::left << std::setw(28) << names[i];
-    for (const auto& r : runs) {
-      std::ostringstream cell;
-      cell << std::setprecision(4) << metric_values(r)[i];
-      std::cout << std::right << std::setw(20) << cell.str();
-    }
-    std::cout << "\n";
-  }
-}
-
-/// One row per variant run: `variant_index` (its position in all_variants()) then the metrics.
-void write_metrics_csv(const std::string& path, const std::vector<Metrics>& runs, const std::vector<int>& indices) {
-  std::vector<std::string> columns = metric_names();
-  columns.insert(columns.begin(), "variant_index");
-  io::CsvWriter csv(path, columns);
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    std::vector<double> row = metric_values(runs[k]);
-    row.insert(row.begin(), static_cast<double>(indices[k]));
-    csv.write_row(row);
-  }
-  csv.commit();
+  metrics_table(runs, indices).print(std::cout, 28, 20);
 }
 
 }  // namespace
@@ -285,8 +268,9 @@ int main(int argc, char** argv) {
       indices.push_back(i);
       written += v.name + ",";
     }
-    print_table(runs, o);
-    write_metrics_csv((std::filesystem::path(o.out) / "arm_force_position_metrics.csv").string(), runs, indices);
+    print_table(runs, indices, o);
+    metrics_table(runs, indices).write_csv((std::filesystem::path(o.out) / "arm_force_position_metrics.csv").string(),
+                                           "variant_index");
     std::cout << "\nwrote " << o.out << "/arm_force_position_{" << written << "metrics}.csv\n";
   });
 }

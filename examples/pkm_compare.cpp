@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "common/metrics_table.hpp"
 #include "common/program.hpp"
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
@@ -206,20 +207,11 @@ std::vector<double> metric_values(const Metrics& r) {
           r.us_per_sample};
 }
 
-void print_table(const std::vector<Metrics>& runs) {
-  const std::vector<std::string>& names = metric_names();
-  std::cout << std::left << std::setw(38) << "metric";
-  for (const auto& r : runs) std::cout << std::right << std::setw(16) << r.name;
-  std::cout << "\n";
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    std::cout << std::left << std::setw(38) << names[i];
-    for (const auto& r : runs) {
-      std::ostringstream cell;
-      cell << std::setprecision(4) << metric_values(r)[i];
-      std::cout << std::right << std::setw(16) << cell.str();
-    }
-    std::cout << "\n";
-  }
+/// One column (CSV row) per controller.
+examples::MetricsTable metrics_table(const std::vector<Metrics>& runs) {
+  examples::MetricsTable table(metric_names());
+  for (std::size_t k = 0; k < runs.size(); ++k) table.add_run(runs[k].name, static_cast<double>(k), metric_values(runs[k]));
+  return table;
 }
 
 /// Errors (measured − desired) at the 16 test points in the paper's units, beside Table 1.
@@ -263,18 +255,6 @@ void print_test_points(const PkmSquare& square, const std::vector<Metrics>& runs
             << "   " << cell(paper_max_dntsmc[0], paper_max_dntsmc[1], paper_max_dntsmc[2]);
   for (const Vector3d& mx : max_runs) std::cout << "   " << cell(mx[0], mx[1], mx[2]);
   std::cout << "\n(paper text: DNTSMC max 0.67 mm, 0.52 mm, 0.24 deg; SMC 0.85 mm, 0.99 mm, 0.33 deg)\n";
-}
-
-void write_metrics_csv(const std::string& file, const std::vector<Metrics>& runs) {
-  std::vector<std::string> columns = metric_names();
-  columns.insert(columns.begin(), "controller_index");
-  io::CsvWriter csv(file, columns);
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    std::vector<double> row = metric_values(runs[k]);
-    row.insert(row.begin(), static_cast<double>(k));
-    csv.write_row(row);
-  }
-  csv.commit();
 }
 
 controllers::CompensatorNetwork compensator_network(const Model& model, const Options& o) {
@@ -340,9 +320,9 @@ void run_all(const Options& o) {
   runs.push_back(run("dntsmc_none", DecoupledNtsmc<TaskPath, NoCompensation>(model, path, NoCompensation{}, g), plant,
                      path, q0, o, duration));
   runs.push_back(run("smc_rbf", PkmSmc<TaskPath, RbfCompensation>(model, path, rbf, sg), plant, path, q0, o, duration));
-  print_table(runs);
+  metrics_table(runs).print(std::cout, 38, 16);
   if (path.square) print_test_points(*path.square, runs);
-  write_metrics_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string(), runs);
+  metrics_table(runs).write_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string(), "controller_index");
   std::cout << "\nwrote " << o.out << "/pkm_compare_{dntsmc_rbf,dntsmc_none,smc_rbf,metrics}.csv\n";
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common/cli.hpp"
+#include "common/metrics_table.hpp"
 #include "common/program.hpp"
 #include "daectl/io/csv_writer.hpp"
 #include "daectl/models/delta_robot.hpp"
@@ -287,40 +288,25 @@ inline std::vector<double> delta_metric_values(const DeltaMetrics& m) {
           m.us_per_sample};
 }
 
+/// The metrics of the runs, one column (CSV row) per controller.
+inline MetricsTable delta_metrics_table(const std::vector<DeltaMetrics>& runs) {
+  MetricsTable table(delta_metric_names());
+  for (std::size_t k = 0; k < runs.size(); ++k) table.add_run(runs[k].controller, static_cast<double>(k), delta_metric_values(runs[k]));
+  return table;
+}
+
 /// Table with one column per controller.
 inline void print_delta_table(std::ostream& os, const std::vector<DeltaMetrics>& runs, const DeltaOptions& o) {
   os << "Delta robot, " << o.trajectory << ", " << o.duration << " s, Ts = " << o.sample_period * 1e3 << " ms ("
      << o.mode << ", " << o.restart << "), noise sigma = " << o.noise << " N m" << (o.sinusoid ? " + sinusoid" : "")
      << ", seed " << o.seed << ", mismatch " << o.mismatch << ", start " << o.start
      << "\nmetrics 'after' are over t >= " << o.transient << " s; settling band " << o.settle_band << " rad\n\n";
-  const std::vector<std::string>& names = delta_metric_names();
-  os << std::left << std::setw(30) << "metric";
-  for (const auto& r : runs) os << std::right << std::setw(16) << r.controller;
-  os << "\n";
-  std::vector<std::vector<double>> values;
-  for (const auto& r : runs) values.push_back(delta_metric_values(r));
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    os << std::left << std::setw(30) << names[i];
-    for (const auto& v : values) {
-      std::ostringstream cell;
-      cell << std::setprecision(4) << v[i];
-      os << std::right << std::setw(16) << cell.str();
-    }
-    os << "\n";
-  }
+  delta_metrics_table(runs).print(os, 30, 16);
 }
 
-/// Metrics as CSV: a `controller` column then the metric names.
+/// Metrics as CSV: a `controller_index` column then the metric names.
 inline void write_delta_metrics_csv(const std::string& path, const std::vector<DeltaMetrics>& runs) {
-  std::vector<std::string> columns = delta_metric_names();
-  columns.insert(columns.begin(), "controller_index");
-  io::CsvWriter csv(path, columns);
-  for (std::size_t k = 0; k < runs.size(); ++k) {
-    std::vector<double> row = delta_metric_values(runs[k]);
-    row.insert(row.begin(), static_cast<double>(k));
-    csv.write_row(row);
-  }
-  csv.commit();
+  delta_metrics_table(runs).write_csv(path, "controller_index");
 }
 
 }  // namespace daectl::examples
