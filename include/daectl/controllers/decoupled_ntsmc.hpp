@@ -140,22 +140,10 @@ struct DntsmcGains {
 };
 
 /// Intermediate quantities of the DNTSMC at one instant (tests, logging).
-struct DntsmcTerms {
-  ControlStatus status = ControlStatus::kOk;
-  Vector3d desired_position = Vector3d::Zero();      ///< q_d
-  Vector3d desired_velocity = Vector3d::Zero();      ///< q̇_d
-  Vector3d desired_acceleration = Vector3d::Zero();  ///< q̈_d
-  Vector3d error = Vector3d::Zero();                 ///< e = q_d − q
-  Vector3d error_rate = Vector3d::Zero();            ///< ė = q̇_d − q̇
-  Vector3d intermediate = Vector3d::Zero();          ///< (z1, z2, 0)
-  Vector3d intermediate_rate = Vector3d::Zero();     ///< (ż1, ż2, 0) as used by the law
-  Vector3d sliding = Vector3d::Zero();               ///< s
-  Vector3d terminal_factor = Vector3d::Zero();       ///< λγ|e − z|^{γ−1} (guarded)
-  Vector3d acceleration_command = Vector3d::Zero();  ///< the bracket of τ_i / M_ii
-  Vector3d tau_sliding = Vector3d::Zero();           ///< τ_DNTSMC [N, N, N·m]
-  Vector3d tau_compensation = Vector3d::Zero();      ///< τ̂_c
-  Vector3d tau = Vector3d::Zero();                   ///< τ = τ_DNTSMC + τ̂_c
-  Vector<double, 4> forces = Vector<double, 4>::Zero();  ///< F = J(JᵀJ)⁻¹τ [N]
+struct DntsmcTerms : PkmLawTerms {
+  Vector3d intermediate = Vector3d::Zero();       ///< (z1, z2, 0)
+  Vector3d intermediate_rate = Vector3d::Zero();  ///< (ż1, ż2, 0) as used by the law
+  Vector3d terminal_factor = Vector3d::Zero();    ///< λγ|e − z|^{γ−1} (guarded)
 };
 
 template <TaskReferenceGenerator Reference, TaskCompensator Compensator>
@@ -197,7 +185,6 @@ class DecoupledNtsmc {
   [[nodiscard]] DntsmcTerms terms(double t, const Measurement& y, const State& x) const noexcept {
     DntsmcTerms out;
     if (!surfaces(t, y, x, out)) return out;
-    const pkm_detail::DecoupledModel dm = pkm_detail::decoupled_model(model_, y.q, y.v);
     const Vector3d rho = x.template segment<3>(kRho);
     const Vector3d d_hat = x.template segment<3>(kDisturbance);
     for (int i = 0; i < 3; ++i) {
@@ -216,23 +203,14 @@ class DecoupledNtsmc {
                                     gains_.k[i] * out.sliding[i] +
                                     gains_.switching_gain[i] * std::abs(rho[i]) * pkm_detail::sgn(out.sliding[i]);
     }
-    out.tau_sliding = dm.mass.cwiseProduct(out.acceleration_command) + dm.coriolis.cwiseProduct(y.v);
-    const Vector3d a = pkm_detail::compensator_acceleration(gains_.compensator_acceleration, out.desired_acceleration,
-                                                            t, y.v, x[kPreviousTime],
-                                                            x.template segment<3>(kPreviousVelocity));
-    out.tau_compensation = compensator_.evaluate(y.q, y.v, a);
-    out.tau = out.tau_sliding + out.tau_compensation;
-    out.status = pkm_detail::distribute(model_, y.q, out.tau, out.forces);
+    pkm_detail::generalized_and_slider_forces(model_, compensator_, gains_.compensator_acceleration, t, y,
+                                              x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
     return out;
   }
 
   /// F = J(JᵀJ)⁻¹τ; zero F and a non-kOk status on failure. noexcept, allocation-free.
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
-    const DntsmcTerms e = terms(t, y, x);
-    Output out;
-    out.status = e.status;
-    if (e.status == ControlStatus::kOk) out.u = e.forces;
-    return out;
+    return pkm_detail::output_of(terms(t, y, x));
   }
 
   /// Advances ρ (exactly, s held), d̂ (Euler), the velocity memory and the z memory over [t, t+Ts].
@@ -275,24 +253,10 @@ class DecoupledNtsmc {
   /// Reference, errors, intermediate variables, their rates and the surfaces (§6.1); false (with
   /// out.status set) if an input or the reference is not finite.
   bool surfaces(double t, const Measurement& y, const State& x, DntsmcTerms& out) const noexcept {
-    if (!std::isfinite(t) || !y.q.allFinite() || !y.v.allFinite() || !x.allFinite()) {
-      out.status = ControlStatus::kNotFinite;
-      return false;
-    }
-    const auto r = reference_.evaluate(t);
-    out.desired_position = r.position;
-    out.desired_velocity = r.velocity;
-    out.desired_acceleration = r.acceleration;
-    if (!out.desired_position.allFinite() || !out.desired_velocity.allFinite() ||
-        !out.desired_acceleration.allFinite()) {
-      out.status = ControlStatus::kReferenceUnavailable;
-      return false;
-    }
+    if (!pkm_detail::reference_and_errors(reference_, t, y, x.allFinite(), out)) return false;
     using pkm_detail::sat;
     using pkm_detail::sig;
     const DntsmcGains& g = gains_;
-    out.error = out.desired_position - y.q;
-    out.error_rate = out.desired_velocity - y.v;
     const Vector3d& e = out.error;
     const Vector3d& de = out.error_rate;
     Vector3d& s = out.sliding;

@@ -44,6 +44,22 @@ enum class CompensatorAcceleration {
 using PkmMeasurement = PlantMeasurement<3, 0>;
 using PkmOutput = ControlOutput<4>;
 
+/// The terms every PKM sliding-mode law computes (tests, logging).
+struct PkmLawTerms {
+  ControlStatus status = ControlStatus::kOk;
+  Vector3d desired_position = Vector3d::Zero();      ///< q_d
+  Vector3d desired_velocity = Vector3d::Zero();      ///< q̇_d
+  Vector3d desired_acceleration = Vector3d::Zero();  ///< q̈_d
+  Vector3d error = Vector3d::Zero();                 ///< e = q_d − q
+  Vector3d error_rate = Vector3d::Zero();            ///< ė = q̇_d − q̇
+  Vector3d sliding = Vector3d::Zero();               ///< s
+  Vector3d acceleration_command = Vector3d::Zero();  ///< the bracket of τ_i / M_ii
+  Vector3d tau_sliding = Vector3d::Zero();           ///< M′ · command + C′ q̇ [N, N, N·m]
+  Vector3d tau_compensation = Vector3d::Zero();      ///< τ̂_c
+  Vector3d tau = Vector3d::Zero();                   ///< τ = τ_sliding + τ̂_c
+  Vector<double, 4> forces = Vector<double, 4>::Zero();  ///< F = J(JᵀJ)⁻¹τ [N]
+};
+
 namespace pkm_detail {
 
 /// sgn(x) with sgn(0) = 0.
@@ -87,6 +103,52 @@ inline ControlStatus distribute(const models::SliderPm3<double>& model, const Ve
   if (st == KinematicStatus::kOk && forces.allFinite()) return ControlStatus::kOk;
   forces.setZero();
   return st == KinematicStatus::kNotFinite ? ControlStatus::kNotFinite : ControlStatus::kSingularConfiguration;
+}
+
+/// Checks the inputs, evaluates the reference at t and forms e = q_d − q, ė = q̇_d − q̇ (§5).
+/// False, with out.status set, on a non-finite input (`state_finite` = the controller state is
+/// finite) or reference.
+template <class Reference>
+bool reference_and_errors(const Reference& reference, double t, const PkmMeasurement& y, bool state_finite,
+                          PkmLawTerms& out) noexcept {
+  if (!std::isfinite(t) || !y.q.allFinite() || !y.v.allFinite() || !state_finite) {
+    out.status = ControlStatus::kNotFinite;
+    return false;
+  }
+  const auto r = reference.evaluate(t);
+  out.desired_position = r.position;
+  out.desired_velocity = r.velocity;
+  out.desired_acceleration = r.acceleration;
+  if (!out.desired_position.allFinite() || !out.desired_velocity.allFinite() ||
+      !out.desired_acceleration.allFinite()) {
+    out.status = ControlStatus::kReferenceUnavailable;
+    return false;
+  }
+  out.error = out.desired_position - y.q;
+  out.error_rate = out.desired_velocity - y.v;
+  return true;
+}
+
+/// From out.acceleration_command: τ_i = M_ii · command_i + C_ii q̇_i, plus τ̂_c(q, q̇, a) with the
+/// chosen acceleration input, then F = J(JᵀJ)⁻¹τ (§6.3, §6.5, §8).
+template <class Compensator>
+void generalized_and_slider_forces(const models::SliderPm3<double>& model, const Compensator& compensator,
+                                   CompensatorAcceleration which, double t, const PkmMeasurement& y, double t_prev,
+                                   const Vector3d& v_prev, PkmLawTerms& out) noexcept {
+  const DecoupledModel dm = decoupled_model(model, y.q, y.v);
+  out.tau_sliding = dm.mass.cwiseProduct(out.acceleration_command) + dm.coriolis.cwiseProduct(y.v);
+  const Vector3d a = compensator_acceleration(which, out.desired_acceleration, t, y.v, t_prev, v_prev);
+  out.tau_compensation = compensator.evaluate(y.q, y.v, a);
+  out.tau = out.tau_sliding + out.tau_compensation;
+  out.status = distribute(model, y.q, out.tau, out.forces);
+}
+
+/// The held input of a law's terms: F on success, zero F and the status otherwise.
+inline PkmOutput output_of(const PkmLawTerms& e) noexcept {
+  PkmOutput out;
+  out.status = e.status;
+  if (e.status == ControlStatus::kOk) out.u = e.forces;
+  return out;
 }
 
 [[noreturn]] inline void throw_bad(const std::string& field, double value, const char* rule) {

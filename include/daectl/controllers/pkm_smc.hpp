@@ -51,21 +51,8 @@ struct PkmSmcGains {
   }
 };
 
-/// Intermediate quantities of the SMC at one instant (tests, logging).
-struct PkmSmcTerms {
-  ControlStatus status = ControlStatus::kOk;
-  Vector3d desired_position = Vector3d::Zero();
-  Vector3d desired_velocity = Vector3d::Zero();
-  Vector3d desired_acceleration = Vector3d::Zero();
-  Vector3d error = Vector3d::Zero();       ///< e = q_d − q
-  Vector3d error_rate = Vector3d::Zero();  ///< ė
-  Vector3d sliding = Vector3d::Zero();     ///< s = ė + λe
-  Vector3d acceleration_command = Vector3d::Zero();
-  Vector3d tau_sliding = Vector3d::Zero();
-  Vector3d tau_compensation = Vector3d::Zero();
-  Vector3d tau = Vector3d::Zero();
-  Vector<double, 4> forces = Vector<double, 4>::Zero();
-};
+/// Intermediate quantities of the SMC at one instant (tests, logging); s = ė + λe.
+using PkmSmcTerms = PkmLawTerms;
 
 template <TaskReferenceGenerator Reference, TaskCompensator Compensator>
 class PkmSmc {
@@ -98,21 +85,7 @@ class PkmSmc {
 
   [[nodiscard]] PkmSmcTerms terms(double t, const Measurement& y, const State& x) const noexcept {
     PkmSmcTerms out;
-    if (!std::isfinite(t) || !y.q.allFinite() || !y.v.allFinite() || !x.allFinite()) {
-      out.status = ControlStatus::kNotFinite;
-      return out;
-    }
-    const auto r = reference_.evaluate(t);
-    out.desired_position = r.position;
-    out.desired_velocity = r.velocity;
-    out.desired_acceleration = r.acceleration;
-    if (!out.desired_position.allFinite() || !out.desired_velocity.allFinite() ||
-        !out.desired_acceleration.allFinite()) {
-      out.status = ControlStatus::kReferenceUnavailable;
-      return out;
-    }
-    out.error = out.desired_position - y.q;
-    out.error_rate = out.desired_velocity - y.v;
+    if (!pkm_detail::reference_and_errors(reference_, t, y, x.allFinite(), out)) return out;
     out.sliding = out.error_rate + gains_.lambda.cwiseProduct(out.error);
     for (int i = 0; i < 3; ++i) {
       const double s = out.sliding[i];
@@ -120,23 +93,14 @@ class PkmSmc {
       out.acceleration_command[i] = out.desired_acceleration[i] + gains_.lambda[i] * out.error_rate[i] +
                                     gains_.k[i] * s + gains_.switching_gain[i] * sw;
     }
-    const pkm_detail::DecoupledModel dm = pkm_detail::decoupled_model(model_, y.q, y.v);
-    out.tau_sliding = dm.mass.cwiseProduct(out.acceleration_command) + dm.coriolis.cwiseProduct(y.v);
-    const Vector3d a = pkm_detail::compensator_acceleration(gains_.compensator_acceleration, out.desired_acceleration,
-                                                            t, y.v, x[kPreviousTime],
-                                                            x.template segment<3>(kPreviousVelocity));
-    out.tau_compensation = compensator_.evaluate(y.q, y.v, a);
-    out.tau = out.tau_sliding + out.tau_compensation;
-    out.status = pkm_detail::distribute(model_, y.q, out.tau, out.forces);
+    pkm_detail::generalized_and_slider_forces(model_, compensator_, gains_.compensator_acceleration, t, y,
+                                              x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
     return out;
   }
 
+  /// F = J(JᵀJ)⁻¹τ; zero F and a non-kOk status on failure. noexcept, allocation-free.
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
-    const PkmSmcTerms e = terms(t, y, x);
-    Output out;
-    out.status = e.status;
-    if (e.status == ControlStatus::kOk) out.u = e.forces;
-    return out;
+    return pkm_detail::output_of(terms(t, y, x));
   }
 
   /// Stores q̇ and t of this sample (the memory of the delayed acceleration).
