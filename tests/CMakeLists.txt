@@ -157,55 +157,50 @@ add_executable(daectl_compare_csv "${CMAKE_CURRENT_SOURCE_DIR}/tools/compare_csv
 target_link_libraries(daectl_compare_csv PRIVATE daectl_warnings)
 target_compile_features(daectl_compare_csv PRIVATE cxx_std_20)
 
+# daectl_add_metrics_regression(<test> EXAMPLE <exe> ARGS <a;b> REFERENCE <tests/data file> COMPARE_ARGS <...>)
+# Runs an example into build/regression/<test> and compares the metrics CSV it writes
+# (RESULT, default <exe>_metrics.csv) with tests/data/<REFERENCE> through compare_csv.
+function(daectl_add_metrics_regression test)
+  # Not the PARSE_ARGV form: it would keep the ;-lists of ARGS and COMPARE_ARGS escaped.
+  cmake_parse_arguments(ARG "" "EXAMPLE;REFERENCE;RESULT" "ARGS;COMPARE_ARGS" ${ARGN})
+  if(NOT ARG_RESULT)
+    set(ARG_RESULT "${ARG_EXAMPLE}_metrics.csv")
+  endif()
+  add_test(NAME regression.${test}
+    COMMAND "${CMAKE_COMMAND}"
+            -DEXE=$<TARGET_FILE:${ARG_EXAMPLE}>
+            "-DARGS=${ARG_ARGS}"
+            -DOUT=${CMAKE_BINARY_DIR}/regression/${test}
+            -DRESULT=${ARG_RESULT}
+            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/${ARG_REFERENCE}
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=${ARG_COMPARE_ARGS}"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  set_tests_properties(regression.${test} PROPERTIES LABELS regression TIMEOUT 300)
+endfunction()
+
 if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compare.cpp")
   # delta_compare over 2 s (figure-eight, seeded white noise, sampled at 1 kHz) against
   # tests/data/delta_compare_metrics.csv. Tolerances (docs/testing.md): tracking and torque
   # metrics to 1e-4 relative (IDA runs at rtol 1e-8; the margin covers other compilers and
   # libm), the settling time to two samples, the IDA counters to 25 %, wall time ignored.
-  add_test(NAME regression.delta_compare_metrics
-    COMMAND "${CMAKE_COMMAND}"
-            -DEXE=$<TARGET_FILE:delta_compare>
-            "-DARGS=--duration;2"
-            -DOUT=${CMAKE_BINARY_DIR}/regression/delta_compare
-            -DRESULT=delta_compare_metrics.csv
-            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/delta_compare_metrics.csv
-            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
-            "-DCOMPARE_ARGS=--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--tol;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
-  set_tests_properties(regression.delta_compare_metrics PROPERTIES LABELS regression TIMEOUT 300)
+  daectl_add_metrics_regression(delta_compare_metrics EXAMPLE delta_compare ARGS "--duration;2" REFERENCE delta_compare_metrics.csv
+    COMPARE_ARGS "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--tol;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
 
   # pkm_compare over 2 s of the circle (seeded held disturbance, 1 kHz) against
   # tests/data/pkm_compare_metrics.csv: the same tolerances as delta_compare (the metrics are
   # bit-identical between -O1 and -O2 builds here; the SMC's sgn switching makes its chattering
   # and IDA counters the most rounding-sensitive), wall time ignored.
-  add_test(NAME regression.pkm_compare_metrics
-    COMMAND "${CMAKE_COMMAND}"
-            -DEXE=$<TARGET_FILE:pkm_compare>
-            "-DARGS=--duration;2"
-            -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_compare
-            -DRESULT=pkm_compare_metrics.csv
-            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/pkm_compare_metrics.csv
-            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
-            "-DCOMPARE_ARGS=--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  daectl_add_metrics_regression(pkm_compare_metrics EXAMPLE pkm_compare ARGS "--duration;2" REFERENCE pkm_compare_metrics.csv
+    COMPARE_ARGS "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample")
   # One lap of the experiment's square (Table 1 path), from the path's start at rest.
-  add_test(NAME regression.pkm_compare_square_metrics
-    COMMAND "${CMAKE_COMMAND}"
-            -DEXE=$<TARGET_FILE:pkm_compare>
-            "-DARGS=--path;square;--laps;1;--transient;0"
-            -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_compare_square
-            -DRESULT=pkm_compare_metrics.csv
-            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/pkm_compare_square_metrics.csv
-            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
-            "-DCOMPARE_ARGS=--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
+  daectl_add_metrics_regression(pkm_compare_square_metrics EXAMPLE pkm_compare ARGS "--path;square;--laps;1;--transient;0" REFERENCE pkm_compare_square_metrics.csv
+    COMPARE_ARGS "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:0;--tol;ida_error_test_failures=0.25:20;--ignore;us_per_control_sample")
   add_test(NAME regression.pkm_compare_network_roundtrip
     COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:pkm_compare> -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
             -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_network
             -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/pkm_network_roundtrip.cmake")
-  set_tests_properties(regression.pkm_compare_metrics regression.pkm_compare_square_metrics
-    regression.pkm_compare_network_roundtrip
-    PROPERTIES LABELS regression TIMEOUT 300)
+  set_tests_properties(regression.pkm_compare_network_roundtrip PROPERTIES LABELS regression TIMEOUT 300)
 
   # arm_force_position over 3 s (Set C continuous and Set S sampled at 1 kHz, each without and
   # with the perturbation; IDA rtol 1e-9) against tests/data/arm_force_position_*_metrics.csv.
@@ -218,28 +213,10 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
   # (+200 Jacobians) for the sampled loop only: the continuous loop's counters change by 2-3x
   # under a 1e-4 relative change of rtol while its metrics agree to 1e-6, so they are not compared.
   set(_arm_tols "--default;1e-5:0;--tol;max_cartesian_error_m=1e-4:1e-9;--tol;rms_cartesian_error_m=1e-4:1e-9;--tol;max_force_error=1e-4:1e-5;--tol;rms_force_error=1e-4:1e-5;--tol;time_below_1e-6_m_s=0:0.0021;--tol;max_torque_jump_Nm=0:4e-4;--tol;max_constraint_residual_m=0:1e-9;--ignore;us_per_simulated_ms")
-  add_test(NAME regression.arm_force_position_sampled_metrics
-    COMMAND "${CMAKE_COMMAND}"
-            -DEXE=$<TARGET_FILE:arm_force_position>
-            "-DARGS=--duration;3;--variants;sampled,sampled_pert"
-            -DOUT=${CMAKE_BINARY_DIR}/regression/arm_force_position_sampled
-            -DRESULT=arm_force_position_metrics.csv
-            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/arm_force_position_sampled_metrics.csv
-            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
-            "-DCOMPARE_ARGS=${_arm_tols};--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:200;--tol;ida_error_test_failures=0.25:20"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
-  add_test(NAME regression.arm_force_position_continuous_metrics
-    COMMAND "${CMAKE_COMMAND}"
-            -DEXE=$<TARGET_FILE:arm_force_position>
-            "-DARGS=--duration;3;--variants;continuous,continuous_pert"
-            -DOUT=${CMAKE_BINARY_DIR}/regression/arm_force_position_continuous
-            -DRESULT=arm_force_position_metrics.csv
-            -DREFERENCE=${CMAKE_CURRENT_SOURCE_DIR}/data/arm_force_position_continuous_metrics.csv
-            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
-            "-DCOMPARE_ARGS=${_arm_tols};--ignore;ida_steps;--ignore;ida_residual_evals;--ignore;ida_jacobian_evals;--ignore;ida_error_test_failures"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/compare_example.cmake")
-  set_tests_properties(regression.arm_force_position_sampled_metrics regression.arm_force_position_continuous_metrics
-    PROPERTIES LABELS regression TIMEOUT 300)
+  daectl_add_metrics_regression(arm_force_position_sampled_metrics EXAMPLE arm_force_position ARGS "--duration;3;--variants;sampled,sampled_pert" REFERENCE arm_force_position_sampled_metrics.csv
+    COMPARE_ARGS "${_arm_tols};--tol;ida_steps=0.25:0;--tol;ida_residual_evals=0.25:0;--tol;ida_jacobian_evals=0.25:200;--tol;ida_error_test_failures=0.25:20")
+  daectl_add_metrics_regression(arm_force_position_continuous_metrics EXAMPLE arm_force_position ARGS "--duration;3;--variants;continuous,continuous_pert" REFERENCE arm_force_position_continuous_metrics.csv
+    COMPARE_ARGS "${_arm_tols};--ignore;ida_steps;--ignore;ida_residual_evals;--ignore;ida_jacobian_evals;--ignore;ida_error_test_failures")
 
   set(_expect_exit "${CMAKE_CURRENT_SOURCE_DIR}/regression/expect_exit.cmake")
   foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position pkm_compare)
