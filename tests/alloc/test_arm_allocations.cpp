@@ -46,21 +46,11 @@ TEST(ArmAllocations, SampledLoopWithForceFixedPointAllocatesNothingPerSample) {
   s.ida.relative_tolerance = 1e-8;
   s.tolerances.multiplier = 1e-4;
   s.tolerances.correction = 1e-4;
-  std::size_t start = 0, count = 0;
-  bool armed = false;
-  (void)daectl::sim::simulate(arm, c, q0, Vector<double, 2>::Zero(), {}, s, [&](const auto& sample) {
-    if (sample.index == 20) {
-      start = daectl::testing::alloc_detail::thread_count();
-      daectl::testing::alloc_detail::arm(+1);
-      armed = true;
-    } else if (sample.index == 180 && armed) {
-      daectl::testing::alloc_detail::arm(-1);
-      count = daectl::testing::alloc_detail::thread_count() - start;
-      armed = false;
-    }
-  });
-  if (armed) daectl::testing::alloc_detail::arm(-1);
-  EXPECT_EQ(count, 0u);
+  daectl::testing::SampleWindowAllocationCounter window(20, 180);
+  (void)daectl::sim::simulate(arm, c, q0, Vector<double, 2>::Zero(), {}, s,
+                              [&](const auto& sample) { window.observe(sample.index); });
+  EXPECT_TRUE(window.reached_end());
+  EXPECT_EQ(window.count(), 0u);
 }
 
 }  // namespace

@@ -74,21 +74,11 @@ TEST(PkmAllocations, SampledLoopAllocatesNothingPerSample) {
   s.restart = daectl::sim::RestartPolicy::kShiftHistory;
   daectl::sim::Disturbances<3> d;
   d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 1);
-  std::size_t start = 0, count = 0;
-  bool armed = false;
-  (void)daectl::sim::simulate(model, c, Model::reference_initial_pose(), Vector3d::Zero(), d, s, [&](const auto& sample) {
-    if (sample.index == 20) {
-      start = daectl::testing::alloc_detail::thread_count();
-      daectl::testing::alloc_detail::arm(+1);
-      armed = true;
-    } else if (sample.index == 180 && armed) {
-      daectl::testing::alloc_detail::arm(-1);
-      count = daectl::testing::alloc_detail::thread_count() - start;
-      armed = false;
-    }
-  });
-  if (armed) daectl::testing::alloc_detail::arm(-1);
-  EXPECT_EQ(count, 0u);
+  daectl::testing::SampleWindowAllocationCounter window(20, 180);
+  (void)daectl::sim::simulate(model, c, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
+                              [&](const auto& sample) { window.observe(sample.index); });
+  EXPECT_TRUE(window.reached_end());
+  EXPECT_EQ(window.count(), 0u);
 }
 
 }  // namespace

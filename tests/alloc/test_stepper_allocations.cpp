@@ -27,22 +27,11 @@ std::size_t allocations_in_loop(const Controller& controller, daectl::sim::LoopS
   const Vector3d p0(0.01, -0.01, -0.695);
   Vector<double, 6> s0;
   s0 << model.inverse_kinematics(p0), p0;
-  constexpr long kFrom = 20, kTo = 220;
-  std::size_t start = 0, count = 0;
-  bool armed = false;
-  (void)daectl::sim::simulate(model, controller, s0, Vector<double, 6>::Zero(), disturbances, s, [&](const auto& sample) {
-    if (sample.index == kFrom) {
-      start = daectl::testing::alloc_detail::thread_count();
-      daectl::testing::alloc_detail::arm(+1);
-      armed = true;
-    } else if (sample.index == kTo && armed) {
-      daectl::testing::alloc_detail::arm(-1);
-      count = daectl::testing::alloc_detail::thread_count() - start;
-      armed = false;
-    }
-  });
-  if (armed) daectl::testing::alloc_detail::arm(-1);
-  return count;
+  daectl::testing::SampleWindowAllocationCounter window(20, 220);
+  (void)daectl::sim::simulate(model, controller, s0, Vector<double, 6>::Zero(), disturbances, s,
+                              [&](const auto& sample) { window.observe(sample.index); });
+  EXPECT_TRUE(window.reached_end());
+  return window.count();
 }
 
 daectl::sim::LoopSettings settings(daectl::sim::RestartPolicy policy, daectl::sim::ControllerMode mode) {

@@ -103,6 +103,43 @@ class AllocationGuard {
   int line_;
 };
 
+/// Counts the allocations between two sample indices of a closed-loop run: call `observe(k)`
+/// from the observer with every sample index; counting is armed at sample `from` and disarmed
+/// at sample `to` (and at destruction if the run ended early). The observer's own work between
+/// the two samples is counted too, so the observer must not allocate.
+class SampleWindowAllocationCounter {
+ public:
+  SampleWindowAllocationCounter(long from, long to) noexcept : from_(from), to_(to) {}
+  ~SampleWindowAllocationCounter() { disarm(); }
+  SampleWindowAllocationCounter(const SampleWindowAllocationCounter&) = delete;
+  SampleWindowAllocationCounter& operator=(const SampleWindowAllocationCounter&) = delete;
+
+  void observe(long index) noexcept {
+    if (index == from_ && !armed_) {
+      start_ = alloc_detail::thread_count();
+      alloc_detail::arm(+1);
+      armed_ = true;
+    } else if (index == to_) {
+      disarm();
+    }
+  }
+  /// Allocations counted in the window; `reached_end` is false if the run stopped before `to`.
+  [[nodiscard]] std::size_t count() const noexcept { return count_; }
+  [[nodiscard]] bool reached_end() const noexcept { return reached_end_; }
+
+ private:
+  void disarm() noexcept {
+    if (!armed_) return;
+    alloc_detail::arm(-1);
+    count_ = alloc_detail::thread_count() - start_;
+    armed_ = false;
+    reached_end_ = true;
+  }
+  long from_, to_;
+  std::size_t start_ = 0, count_ = 0;
+  bool armed_ = false, reached_end_ = false;
+};
+
 /// Keeps the optimiser from removing an allocation whose result is otherwise unused.
 template <class T>
 inline void do_not_optimize(T* p) noexcept {
