@@ -7,7 +7,7 @@ Recognised schemas (by header; extra columns are ignored):
           lambda1..3,constraint_residual
   arm     t,q1..qN,dq1..dqN,x,y,x_d,y_d,lambda,lambda_d,u1..uN,phi
   pkm     t,y,z,beta,dy,dz,dbeta,y_d,z_d,beta_d,F1..F4,tau1..3,s1..s3
-  metrics controller_index,<metric>,...   (one row per controller, e.g. delta_compare_metrics.csv)
+  metrics controller_index|variant_index,<metric>,...   (one row per run, e.g. delta_compare_metrics.csv)
 
 For every time-series CSV <name>.csv four PNGs are written into --out:
   <name>_tracking.png     actual vs desired
@@ -150,9 +150,13 @@ def arm_dof(columns):
     return n if all(c in columns for c in needed) else 0
 
 
+# First column of a metrics CSV: the run's index (pkm/delta_compare: controller, arm: variant).
+METRICS_INDEX_COLUMNS = ("controller_index", "variant_index")
+
+
 def detect_schema(header):
     columns = set(header)
-    if header[0] == "controller_index" and "t" not in columns:
+    if header[0] in METRICS_INDEX_COLUMNS and "t" not in columns:
         return "metrics"
     if all(c in columns for c in DELTA_COLUMNS):
         return "delta"
@@ -168,7 +172,7 @@ SCHEMA_HELP = (
     "  delta: " + ",".join(DELTA_COLUMNS) + "\n"
     "  arm:   t,q1..qN,dq1..dqN,x,y,x_d,y_d,lambda,lambda_d,u1..uN,phi\n"
     "  pkm:   " + ",".join(PKM_COLUMNS) + "\n"
-    "  metrics: controller_index,<metric>,... (one row per controller)")
+    "  metrics: controller_index|variant_index,<metric>,... (one row per run)")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -333,13 +337,14 @@ def plot_pkm(d, stem, name):
 def plot_metrics(d, header, stem, name):
     import matplotlib.pyplot as plt
 
-    metrics = [h for h in header if h != "controller_index"]
-    labels = [f"#{int(i)}" for i in d["controller_index"]]
+    index = header[0]
+    metrics = [h for h in header[1:]]
+    labels = [f"#{int(i)}" for i in d[index]]
     ncols = min(4, len(metrics))
     nrows = -(-len(metrics) // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(3.4 * ncols, 2.4 * nrows + 0.8),
                              squeeze=False)
-    fig.suptitle(f"{name}: metrics per controller (controller_index)")
+    fig.suptitle(f"{name}: metrics per run ({index})")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for ax, metric in zip(axes.flat, metrics):
         ax.bar(labels, d[metric], color=[colors[k % len(colors)] for k in range(len(labels))])
