@@ -1,5 +1,6 @@
 // Cost of the slider-PKM controllers (redundant-slider-pkm.md §6–§8) and of their sampled loop.
 //   BM_DntsmcCompute/<compensator>  one compute(): surfaces, decoupled model, τ̂_c, F = J(JᵀJ)⁻¹τ
+//   BM_DntsmcCompute_AdaptiveRbf   the same with the online weight law's network (weights in the state)
 //   BM_SmcCompute/<compensator>
 //   BM_CompensatorEvaluate          the trained 9-200-3 RBF network alone
 //   BM_PkmLoop/<controller>         4 s of the circle at 1 kHz (history shift, rtol 1e-8, the
@@ -57,6 +58,10 @@ void BM_DntsmcCompute_None(benchmark::State& s) {
 void BM_DntsmcCompute_Model(benchmark::State& s) {
   bench_compute(s, DecoupledNtsmc<PkmCircle, ModelCompensation>(Model{}, PkmCircle{}, ModelCompensation(Model{})));
 }
+void BM_DntsmcCompute_AdaptiveRbf(benchmark::State& s) {
+  using Adaptive = daectl::controllers::AdaptiveRbfCompensation<200>;
+  bench_compute(s, DecoupledNtsmc<PkmCircle, Adaptive>(Model{}, PkmCircle{}, Adaptive(compensator().network(), 1.0)));
+}
 void BM_SmcCompute_Rbf(benchmark::State& s) {
   bench_compute(s, PkmSmc<PkmCircle, RbfCompensation>(Model{}, PkmCircle{}, compensator()));
 }
@@ -92,6 +97,10 @@ void BM_PkmLoop_DntsmcRbf(benchmark::State& s) {
 void BM_PkmLoop_DntsmcNone(benchmark::State& s) {
   bench_loop(s, DecoupledNtsmc<PkmCircle, NoCompensation>(Model{}, PkmCircle{}, NoCompensation{}));
 }
+void BM_PkmLoop_DntsmcAdaptiveRbf(benchmark::State& s) {
+  using Adaptive = daectl::controllers::AdaptiveRbfCompensation<200>;
+  bench_loop(s, DecoupledNtsmc<PkmCircle, Adaptive>(Model{}, PkmCircle{}, Adaptive(compensator().network(), 1.0)));
+}
 void BM_PkmLoop_SmcRbf(benchmark::State& s) {
   bench_loop(s, PkmSmc<PkmCircle, RbfCompensation>(Model{}, PkmCircle{}, compensator()));
 }
@@ -101,9 +110,11 @@ void BM_PkmLoop_SmcRbf(benchmark::State& s) {
 BENCHMARK(BM_DntsmcCompute_Rbf);
 BENCHMARK(BM_DntsmcCompute_None);
 BENCHMARK(BM_DntsmcCompute_Model);
+BENCHMARK(BM_DntsmcCompute_AdaptiveRbf);
 BENCHMARK(BM_SmcCompute_Rbf);
 BENCHMARK(BM_CompensatorEvaluate);
 BENCHMARK(BM_PkmLoop_DntsmcRbf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PkmLoop_DntsmcNone)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PkmLoop_DntsmcAdaptiveRbf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PkmLoop_SmcRbf)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -40,6 +40,7 @@ using controllers::NoCompensation;
 using controllers::PkmSmc;
 using controllers::PkmSmcGains;
 using controllers::RbfCompensation;
+using AdaptiveRbf = controllers::AdaptiveRbfCompensation<200>;
 using trajectories::PkmCircle;
 using trajectories::PkmSquare;
 
@@ -58,6 +59,7 @@ struct Options {
   double sample_period = 1e-3;
   double transient = 1.0;
   double rtol = 1e-8;
+  double adapt_rate = 0.0;        // Γ of the online RBF weight law; > 0 adds the adaptive DNTSMC run
   std::string network_file;       // load instead of training
   std::string save_network_file;  // save the trained network
 };
@@ -308,7 +310,8 @@ void run_all(const Options& o) {
     g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
     sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
   }
-  const RbfCompensation rbf(compensator_network(model, o));
+  const controllers::CompensatorNetwork network = compensator_network(model, o);
+  const RbfCompensation rbf(network);
   std::cout << "PKM " << o.path << ", " << duration << " s, Ts = " << o.sample_period * 1e3 << " ms, gains " << o.gains
             << ": gamma = " << g.gamma[0] << ", zu = " << g.intermediate_bound[0] << " m, Phi_z = " << g.boundary_layer[0]
             << ", k = " << g.k[0] << ", compensator acceleration input: " << o.acceleration
@@ -320,10 +323,16 @@ void run_all(const Options& o) {
   runs.push_back(run("dntsmc_none", DecoupledNtsmc<TaskPath, NoCompensation>(model, path, NoCompensation{}, g), plant,
                      path, q0, o, duration));
   runs.push_back(run("smc_rbf", PkmSmc<TaskPath, RbfCompensation>(model, path, rbf, sg), plant, path, q0, o, duration));
+  if (o.adapt_rate > 0.0) {
+    runs.push_back(run("dntsmc_adaptive",
+                       DecoupledNtsmc<TaskPath, AdaptiveRbf>(model, path, AdaptiveRbf(network, o.adapt_rate), g), plant,
+                       path, q0, o, duration));
+  }
   metrics_table(runs).print(std::cout, 38, 16);
   if (path.square) print_test_points(*path.square, runs);
   metrics_table(runs).write_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string(), "controller_index");
-  std::cout << "\nwrote " << o.out << "/pkm_compare_{dntsmc_rbf,dntsmc_none,smc_rbf,metrics}.csv\n";
+  std::cout << "\nwrote " << o.out << "/pkm_compare_{dntsmc_rbf,dntsmc_none,smc_rbf," << (o.adapt_rate > 0.0 ? "dntsmc_adaptive," : "")
+            << "metrics}.csv\n";
 }
 
 }  // namespace
@@ -356,6 +365,10 @@ int main(int argc, char** argv) {
   parser.add("sample-period", "SECONDS", "control sample period", &o.sample_period);
   parser.add("transient", "SECONDS", "errors and forces 'after' are taken from this time on", &o.transient);
   parser.add("rtol", "RTOL", "IDA relative tolerance", &o.rtol);
+  parser.add("adapt-rate", "GAMMA",
+             "rate of the online RBF weight law (eq. 38); > 0 adds a fourth run, DNTSMC with the adaptive "
+             "compensator (needs 200 centres)",
+             &o.adapt_rate);
   parser.add("network", "FILE", "load the compensator network from FILE instead of training it", &o.network_file);
   parser.add("save-network", "FILE", "save the trained compensator network to FILE", &o.save_network_file);
   parser.parse_or_exit(argc, argv);
@@ -373,6 +386,7 @@ int main(int argc, char** argv) {
   if (o.laps < 1 || o.laps > 1000) usage_error("--laps must be in 1..1000");
   if (!(o.transient >= 0.0 && std::isfinite(o.transient))) usage_error("--transient must be non-negative");
   if (!(o.rtol > 0.0 && o.rtol < 1e-3)) usage_error("--rtol must be in (0, 1e-3)");
+  if (!(o.adapt_rate >= 0.0 && std::isfinite(o.adapt_rate))) usage_error("--adapt-rate must be non-negative");
   if (o.duration > 0.0) {
     const double samples = o.duration / o.sample_period;
     if (std::abs(samples - std::round(samples)) > 1e-9 * samples) {

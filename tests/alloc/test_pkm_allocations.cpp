@@ -59,6 +59,9 @@ TEST(PkmAllocations, ControllersComputeWithoutHeapAllocation) {
   }
   expect_hot_path_allocation_free(
       DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, comp, DntsmcGains::corrected()));
+  using Adaptive = daectl::controllers::AdaptiveRbfCompensation<40>;
+  expect_hot_path_allocation_free(
+      DecoupledNtsmc<PkmCircle, Adaptive>(model, PkmCircle{}, Adaptive(comp.network(), 1.0, 0.1)));
   daectl::testing::ScopedAllocationCounter control;
   auto* p = new double(1.0);
   daectl::testing::do_not_optimize(p);

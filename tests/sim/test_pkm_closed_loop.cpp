@@ -39,7 +39,7 @@ const RbfCompensation& trained_compensator() {
 }
 
 struct PkmRun {
-  Vector3d max_error_after_1s = Vector3d::Zero();
+  Vector3d max_error_after_1s = Vector3d::Zero();  ///< over t ≥ window_start (1 s by default)
   double max_force_after_half_second = 0.0;
   double last_time_above_floor = 0.0;  ///< last sample with max_i |e_i| > 1e-5
   std::vector<Vector3d> q;             ///< every sample
@@ -47,8 +47,8 @@ struct PkmRun {
 
 template <class Controller>
 PkmRun run(const Controller& controller, double duration = 4.0,
-           daectl::sim::RestartPolicy restart = daectl::sim::RestartPolicy::kShiftHistory, double rtol = 1e-8) {
-  const Model plant;
+           daectl::sim::RestartPolicy restart = daectl::sim::RestartPolicy::kShiftHistory, double rtol = 1e-8,
+           const Model& plant = Model{}, double window_start = 1.0) {
   const PkmCircle path;
   daectl::sim::LoopSettings s;
   s.duration = duration;
@@ -62,7 +62,7 @@ PkmRun run(const Controller& controller, double duration = 4.0,
   daectl::sim::simulate(plant, controller, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
                         [&](const auto& sample) {
                           const Vector3d e = (path.evaluate(sample.t).position - sample.q).cwiseAbs();
-                          if (sample.t >= 1.0) r.max_error_after_1s = r.max_error_after_1s.cwiseMax(e);
+                          if (sample.t >= window_start) r.max_error_after_1s = r.max_error_after_1s.cwiseMax(e);
                           if (sample.t >= 0.5) {
                             r.max_force_after_half_second =
                                 std::max(r.max_force_after_half_second, sample.u.cwiseAbs().maxCoeff());
@@ -118,6 +118,26 @@ TEST(PkmClosedLoop, CorrectedExponentConvergesInFiniteTimeToTheNoiseFloor) {
   RecordProperty("last_time_above_1e-5_gamma_9_7", std::to_string(slow.last_time_above_floor));
   EXPECT_LT(fast.last_time_above_floor, 0.2);
   EXPECT_GT(slow.last_time_above_floor, 1.0);
+}
+
+TEST(PkmClosedLoop, OnlineWeightLawLearnsAMismatchedPlant) {
+  // The plant's masses and inertia are 20 % above the model the network was trained on, so
+  // τ̂_c misses ≈ 150 N of gravity on z. With the online weight law (Γ = 1, eq. 38's option) the
+  // DNTSMC error over the last 4 s of 12 s must be smaller on every axis than with the fixed
+  // network (measured (5.9e-6, 1.1e-4, 2.4e-5) against (3.6e-4, 2.3e-3, 7.2e-3)).
+  const Model model;
+  const Model plant(model.params().with_inertia_scale(1.2));
+  const auto network = daectl::controllers::train_compensator(model).network;
+  using Adaptive = daectl::controllers::AdaptiveRbfCompensation<200>;
+  const PkmRun fixed = run(DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, RbfCompensation(network)), 12.0,
+                           daectl::sim::RestartPolicy::kShiftHistory, 1e-8, plant, 8.0);
+  const PkmRun adaptive = run(DecoupledNtsmc<PkmCircle, Adaptive>(model, PkmCircle{}, Adaptive(network, 1.0)), 12.0,
+                              daectl::sim::RestartPolicy::kShiftHistory, 1e-8, plant, 8.0);
+  RecordProperty("fixed", ::testing::PrintToString(fixed.max_error_after_1s.transpose()));
+  RecordProperty("adaptive", ::testing::PrintToString(adaptive.max_error_after_1s.transpose()));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(adaptive.max_error_after_1s[i], 0.5 * fixed.max_error_after_1s[i]) << "axis " << i;
+  }
 }
 
 TEST(PkmClosedLoop, HistoryShiftAgreesWithReinitializedReference) {

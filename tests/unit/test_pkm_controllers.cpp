@@ -365,6 +365,57 @@ TEST(PkmCompensator, TrainedNetworkMeetsTheStatedValidationError) {
             5.0);
 }
 
+daectl::controllers::CompensatorNetwork small_network(const Model& model, int centres) {
+  daectl::controllers::CompensatorTrainingOptions o;
+  o.num_samples = 400;
+  o.rbf.num_centres = centres;
+  return daectl::controllers::train_compensator(model, o).network;
+}
+
+TEST(PkmCompensator, AdaptiveNetworkStartsAsTheTrainedOneAndFollowsItsWeightLaw) {
+  // AdaptiveRbfCompensation (pkm_compensator.hpp): with the trained weights it is the trained
+  // network; one Euler step of Ŵ̇ = Γ H (r ⊙ s)ᵀ changes the output by Ts Γ ‖H‖² r_i² s_i (H the
+  // hidden vector with its bias entry, r the output ranges); the leakage pulls Ŵ back to W0.
+  const Model model;
+  const auto net = small_network(model, 40);
+  using Adaptive = daectl::controllers::AdaptiveRbfCompensation<40>;
+  const double rate = 0.7, ts = 1e-3;
+  const Adaptive adaptive(net, rate);
+  const daectl::controllers::RbfCompensation fixed(net);
+  const Vector3d a(0.1, -0.05, 0.02), s(0.02, -0.01, 0.005);
+  Adaptive::Parameters w = adaptive.initial_parameters();
+  const Vector3d before = adaptive.evaluate(kQ, kV, a, w);
+  EXPECT_EIGEN_NEAR(before, fixed.evaluate(kQ, kV, a), 1e-10, 1e-12);
+  adaptive.adapt(kQ, kV, a, s, ts, w);
+  Adaptive::Network::HiddenVector h;
+  daectl::Vector<double, 9> x;
+  x << kQ, kV, a;
+  adaptive.network().hidden_layer(adaptive.network().input_scaling().normalise(x), h);
+  const Vector3d r = net.output_scaling().range();
+  const Vector3d expected = before + ts * rate * h.squaredNorm() * r.cwiseProduct(r).cwiseProduct(s);
+  EXPECT_EIGEN_NEAR(adaptive.evaluate(kQ, kV, a, w), expected, 1e-10, 1e-10);
+  // s > 0 asks for more force on that axis (e = q_d − q): the estimate moves with s.
+  EXPECT_GT((adaptive.evaluate(kQ, kV, a, w) - before).dot(s), 0.0);
+  // Leakage ν: with s = 0 the weights relax to the trained ones by (1 − ν Ts) per step.
+  const Adaptive leaky(net, rate, 5.0);
+  Adaptive::Parameters wl = leaky.initial_parameters() + Adaptive::Parameters::Constant(0.01);
+  leaky.adapt(kQ, kV, a, Vector3d::Zero(), ts, wl);
+  EXPECT_EIGEN_NEAR(wl - leaky.initial_parameters(), Adaptive::Parameters::Constant(0.01 * (1.0 - 5.0 * ts)), 1e-15, 1e-12);
+  EXPECT_THROW(daectl::controllers::AdaptiveRbfCompensation<41>(net, rate), std::invalid_argument);
+  EXPECT_THROW(Adaptive(net, -1.0), std::invalid_argument);
+  // In the DNTSMC the weights are state entries 12.. and advance with the sample's s.
+  const DecoupledNtsmc<PkmCircle, Adaptive> c(model, PkmCircle{}, adaptive);
+  static_assert(DecoupledNtsmc<PkmCircle, Adaptive>::kNumStates == 12 + 3 * 41);
+  const PkmMeasurement y = measurement(kQ, kV);
+  auto xc = c.initial_state(0.3, y);
+  EXPECT_EQ(xc.tail<3 * 41>(), adaptive.initial_parameters());
+  const auto e = c.terms(0.3, y, xc);
+  Adaptive::Parameters w2 = adaptive.initial_parameters();
+  adaptive.adapt(kQ, kV, e.desired_acceleration, e.sliding, 1e-3, w2);
+  ASSERT_EQ(c.advance_state(0.3, 1e-3, y, xc), ControlStatus::kOk);
+  EXPECT_EIGEN_NEAR(xc.tail<3 * 41>(), w2, 0.0, 0.0);
+}
+
 TEST(PkmCompensator, SamplesAreDeterministicAndOutOfWorkspaceBoxesAreRejected) {
   const Model model;
   const daectl::controllers::CompensatorSampleBox box;

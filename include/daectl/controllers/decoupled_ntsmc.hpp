@@ -33,15 +33,16 @@
 /// - the singular term for γ < 1: |e_i − z_i| floored at `singular_floor` before the power γ − 1
 ///   and the factor λγ|e − z|^{γ−1} clamped at `singular_gain_limit` (default: not clamped);
 /// - the compensator's acceleration input: q̈_d (default) or the delayed measured acceleration;
-/// - online adaptation of the RBF weights (implied by the paper's eq. 38) is not implemented: the
-///   network is trained offline (§7).
+/// - the compensator: fixed (`TaskCompensator`: none, RBF, exact model) or adaptive
+///   (`AdaptiveRbfCompensation`, the online weight law implied by the paper's eq. 38, whose
+///   weights are part of this controller's state and advance in `advance_state`).
 ///
 /// The printed gains (§9) are inconsistent: γ = 9/7 contradicts 0 < γ < 1 (finite time needs
 /// γ < 1), zu = 0.9 in SI metres swamps the errors. `DntsmcGains::printed()`, `working_set()`
 /// (γ = 9/7, zu = 9e-3 m, Φz = 0.5, k = 200 at Ts = 1 ms) and `corrected()` (γ = 7/9 with the
 /// working set's other gains) give the readings; docs/pkm-controllers.md has the measurements.
 ///
-/// Sampled controller only (sgn is not smooth). State layout (kNumStates = 12):
+/// Sampled controller only (sgn is not smooth). State layout (kNumStates = 12 + the compensator's):
 ///
 /// | index | symbol | unit |
 /// |---|---|---|
@@ -50,6 +51,7 @@
 /// | 6..8 | q̇ at the previous sample | m/s, m/s, rad/s |
 /// | 9 | time of the previous sample | s |
 /// | 10..11 | z memory: z_f (filtered) or z at the previous sample (back difference) | m |
+/// | 12.. | the compensator's adapted parameters (`AdaptiveRbfCompensation`: the weights) | – |
 ///
 /// `advance_state` integrates ρ exactly with s held (ρ ← e^{k_f Ts}ρ + (e^{k_f Ts} − 1)/k_f · s) and
 /// d̂ by Euler. compute() is noexcept and allocation-free.
@@ -146,14 +148,18 @@ struct DntsmcTerms : PkmLawTerms {
   Vector3d terminal_factor = Vector3d::Zero();    ///< λγ|e − z|^{γ−1} (guarded)
 };
 
-template <TaskReferenceGenerator Reference, TaskCompensator Compensator>
+template <TaskReferenceGenerator Reference, class Compensator>
+  requires TaskCompensator<Compensator> || AdaptiveTaskCompensator<Compensator>
 class DecoupledNtsmc {
  public:
-  static constexpr int kNumStates = 12;
+  /// Adapted compensator parameters (e.g. RBF weights) after the 12 law states.
+  static constexpr int kNumCompensatorStates = compensator_states<Compensator>();
+  static constexpr int kNumStates = 12 + kNumCompensatorStates;
   using State = Vector<double, kNumStates>;
   using Measurement = PkmMeasurement;
   using Output = PkmOutput;
-  static constexpr int kRho = 0, kDisturbance = 3, kPreviousVelocity = 6, kPreviousTime = 9, kZMemory = 10;
+  static constexpr int kRho = 0, kDisturbance = 3, kPreviousVelocity = 6, kPreviousTime = 9, kZMemory = 10,
+                       kCompensator = 12;
 
   /// Throws std::invalid_argument if the gains are invalid.
   DecoupledNtsmc(models::SliderPm3<double> controller_model, Reference reference, Compensator compensator,
@@ -178,6 +184,7 @@ class DecoupledNtsmc {
       throw std::domain_error(os.str());
     }
     x.template segment<2>(kZMemory) = s.intermediate.template head<2>();
+    if constexpr (kNumCompensatorStates > 0) x.template tail<kNumCompensatorStates>() = compensator_.initial_parameters();
     return x;
   }
 
@@ -203,8 +210,9 @@ class DecoupledNtsmc {
                                     gains_.k[i] * out.sliding[i] +
                                     gains_.switching_gain[i] * std::abs(rho[i]) * pkm_detail::sgn(out.sliding[i]);
     }
-    pkm_detail::generalized_and_slider_forces(model_, compensator_, gains_.compensator_acceleration, t, y,
-                                              x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
+    pkm_detail::generalized_and_slider_forces(
+        model_, [&](const Vector3d& a) { return compensate(y, a, x); }, gains_.compensator_acceleration, t, y,
+        x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
     return out;
   }
 
@@ -225,6 +233,16 @@ class DecoupledNtsmc {
       const double gain = kf != 0.0 ? (decay - 1.0) / kf : Ts;
       x[kRho + i] = decay * x[kRho + i] + gain * s.sliding[i];
       x[kDisturbance + i] -= gains_.adaptation_rate[i] * Ts * s.sliding[i];
+    }
+    if constexpr (kNumCompensatorStates > 0) {
+      // The weight law with the acceleration input the law used at this sample (before the
+      // velocity memory moves on).
+      const Vector3d a = pkm_detail::compensator_acceleration(gains_.compensator_acceleration, s.desired_acceleration,
+                                                              t, y.v, x[kPreviousTime],
+                                                              x.template segment<3>(kPreviousVelocity));
+      typename Compensator::Parameters w = x.template tail<kNumCompensatorStates>();
+      compensator_.adapt(y.q, y.v, a, s.sliding, Ts, w);
+      x.template tail<kNumCompensatorStates>() = w;
     }
     x.template segment<3>(kPreviousVelocity) = y.v;
     x[kPreviousTime] = t;
@@ -277,6 +295,15 @@ class DecoupledNtsmc {
       }
     }
     return true;
+  }
+
+  /// τ̂_c with the adapted parameters of the state, if the compensator has any.
+  Vector3d compensate(const Measurement& y, const Vector3d& a, const State& x) const noexcept {
+    if constexpr (kNumCompensatorStates > 0) {
+      return compensator_.evaluate(y.q, y.v, a, x.template tail<kNumCompensatorStates>());
+    } else {
+      return compensator_.evaluate(y.q, y.v, a);
+    }
   }
 
   models::SliderPm3<double> model_;

@@ -129,16 +129,16 @@ bool reference_and_errors(const Reference& reference, double t, const PkmMeasure
   return true;
 }
 
-/// From out.acceleration_command: τ_i = M_ii · command_i + C_ii q̇_i, plus τ̂_c(q, q̇, a) with the
-/// chosen acceleration input, then F = J(JᵀJ)⁻¹τ (§6.3, §6.5, §8).
-template <class Compensator>
-void generalized_and_slider_forces(const models::SliderPm3<double>& model, const Compensator& compensator,
+/// From out.acceleration_command: τ_i = M_ii · command_i + C_ii q̇_i, plus τ̂_c = compensate(a)
+/// with the chosen acceleration input a, then F = J(JᵀJ)⁻¹τ (§6.3, §6.5, §8).
+template <class Compensate>
+void generalized_and_slider_forces(const models::SliderPm3<double>& model, Compensate&& compensate,
                                    CompensatorAcceleration which, double t, const PkmMeasurement& y, double t_prev,
                                    const Vector3d& v_prev, PkmLawTerms& out) noexcept {
   const DecoupledModel dm = decoupled_model(model, y.q, y.v);
   out.tau_sliding = dm.mass.cwiseProduct(out.acceleration_command) + dm.coriolis.cwiseProduct(y.v);
   const Vector3d a = compensator_acceleration(which, out.desired_acceleration, t, y.v, t_prev, v_prev);
-  out.tau_compensation = compensator.evaluate(y.q, y.v, a);
+  out.tau_compensation = compensate(a);
   out.tau = out.tau_sliding + out.tau_compensation;
   out.status = distribute(model, y.q, out.tau, out.forces);
 }

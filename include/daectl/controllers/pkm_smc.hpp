@@ -93,7 +93,9 @@ class PkmSmc {
       out.acceleration_command[i] = out.desired_acceleration[i] + gains_.lambda[i] * out.error_rate[i] +
                                     gains_.k[i] * s + gains_.switching_gain[i] * sw;
     }
-    pkm_detail::generalized_and_slider_forces(model_, compensator_, gains_.compensator_acceleration, t, y,
+    pkm_detail::generalized_and_slider_forces(
+        model_, [&](const Vector3d& a) { return Vector3d(compensator_.evaluate(y.q, y.v, a)); },
+        gains_.compensator_acceleration, t, y,
                                               x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
     return out;
   }
