@@ -42,6 +42,7 @@ struct Options {
   double wall_slope = 0.804;  // θ_w [rad] (arm-on-wall.md §4)
   double wall_x = 1.0;        // x_w [m]
   double rtol = 1e-9;         // IDA relative tolerance
+  double sigma_slope = 1e3;   // k_σ of σ̇ = tanh(k_σ S_q) (arm-on-wall.md §6.3; Set C and S)
   std::string desired_surface = "o4";  // S_dp, S_dF: o4 (exponential) or o2 (terminal), §6.3
   std::string force_measurement = "consistent";  // force seen by the sampled variants (§9.1)
   std::string variants = "all";                  // comma-separated variant names
@@ -89,6 +90,7 @@ Metrics run(const Variant& v, const Options& o) {
   const TsmForcePositionGains gains = [&] {
     TsmForcePositionGains g = v.sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{};
     g.estimate = v.estimate;
+    g.sigma_slope = o.sigma_slope;
     g.desired_surface = o.desired_surface == "o2" ? controllers::DesiredSurface::kTerminal : controllers::DesiredSurface::kExponential;
     return g;
   }();
@@ -222,6 +224,8 @@ int main(int argc, char** argv) {
   parser.add("wall-slope", "RAD", "slope angle theta_w of the wall, in (0, pi)", &o.wall_slope);
   parser.add("wall-x", "M", "x_w, where the wall crosses y = 0", &o.wall_x);
   parser.add("rtol", "RTOL", "IDA relative tolerance", &o.rtol);
+  parser.add("sigma-slope", "PER_UNIT", "slope k_sigma of the switching integrators sigma' = tanh(k_sigma S_q)",
+             &o.sigma_slope);
   parser.add_choice("desired-surface", "desired surfaces S_dp, S_dF: o4 exponential, o2 terminal (arm-on-wall.md 6.3)",
                     &o.desired_surface, {"o4", "o2"});
   parser.add_choice("force-measurement",
@@ -242,6 +246,7 @@ int main(int argc, char** argv) {
   if (!(o.noise >= 0.0)) usage_error("--noise must be non-negative");
   if (!(o.mismatch > -1.0)) usage_error("--mismatch must be greater than -1");
   if (!(o.rtol > 0.0 && o.rtol < 1e-3)) usage_error("--rtol must be in (0, 1e-3)");
+  if (!(o.sigma_slope > 0.0)) usage_error("--sigma-slope must be positive");
   const double samples = o.duration / o.sample_period;
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples) usage_error("--duration must be a whole number of sample periods");
   std::vector<bool> selected(all_variants().size(), o.variants == "all");

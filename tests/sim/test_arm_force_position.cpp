@@ -232,4 +232,17 @@ TEST(ArmForcePosition, MeasuredForceOfThePreviousSampleLimitCyclesAtOneMilliseco
   EXPECT_LT(coarse.max_residual, 1e-9);
 }
 
+TEST(ArmForcePosition, DelayedForceLimitCycleFollowsTheSwitchingIntegratorSlope) {
+  // Measured mechanism (docs/arm-force-position.md): with the previous-sample force the cycle
+  // appears once k_σ Ts (σ̇ = tanh(k_σ S_q)) exceeds ≈ 0.5–0.6; at Ts = 1 ms, k_σ = 500
+  // (k_σ Ts = 0.5) removes it — the force error falls back to the two-sample delay times
+  // max|λ̇_d|, 1e-2 (measured 1.13e-2; bound 2e-2 as at 0.5 ms above) — while Set S's k_σ = 1000
+  // cycles (test above).
+  TsmForcePositionGains g = TsmForcePositionGains::sampled_set();
+  g.sigma_slope = 500.0;
+  const ArmRun r = run_arm(g, 3.0, daectl::sim::ControllerMode::kSampled, 1e-3, ForceMeasurement::kPreviousSample);
+  RecordProperty("previous_force_ksigma_500_max_force_error_after_2s", testing::PrintToString(r.max_force_error_after_2s));
+  EXPECT_LT(r.max_force_error_after_2s, 2e-2);
+}
+
 }  // namespace
