@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Builds the Delta-robot comparison example, runs it and plots its CSV output.
+# Builds an example (default: the Delta-robot comparison), runs it and plots its CSV output.
 #   CSV: out/*.csv    PNG: out/*.png
-# Environment: BUILD_DIR (default build), OUT_DIR (default out), JOBS (default $(nproc)),
-# DAECTL_SKIP_DEPS=1.
+# Environment: DEMO (default delta_compare; also arm_force_position, pkm_compare, ...),
+# BUILD_DIR (default build), OUT_DIR (default out), JOBS (default $(nproc)), DAECTL_SKIP_DEPS=1.
 set -euo pipefail
 
 repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -11,7 +11,7 @@ cd "$repo_root"
 build_dir=${BUILD_DIR:-build}
 out_dir=${OUT_DIR:-out}
 jobs=${JOBS:-$(nproc)}
-demo=delta_compare
+demo=${DEMO:-delta_compare}
 
 die() { echo "run-demo: $*" >&2; exit 1; }
 
