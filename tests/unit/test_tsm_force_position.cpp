@@ -380,6 +380,26 @@ TEST(TsmForcePosition, TerminalSurfaceStartsWithoutReachingPhaseOnTheTask) {
 
 namespace {
 
+// The wrapper forwards describe_failure only when the inner controller has one (the loop asks
+// for it with a requires-expression), so it wraps any sampled controller.
+struct ControllerWithoutDescription {
+  static constexpr int kNumStates = 0;
+  using State = daectl::Vector<double, 0>;
+  using Measurement = daectl::PlantMeasurement<2, 1>;
+  using Output = daectl::ControlOutput<2>;
+  State initial_state(double, const Measurement&) const { return {}; }
+  Output compute(double, const Measurement&, const State&) const noexcept { return {}; }
+  void advance_state(double, double, const Measurement&, State&) const noexcept {}
+};
+template <class C>
+concept DescribesFailures = requires(const C& c, double t, const typename C::Measurement& y, const typename C::State& x) {
+  c.describe_failure(t, y, x);
+};
+using daectl::controllers::SampledForceSensor;
+static_assert(daectl::SampledController<SampledForceSensor<ControllerWithoutDescription>, 2, 1, 2>);
+static_assert(!DescribesFailures<SampledForceSensor<ControllerWithoutDescription>>);
+static_assert(DescribesFailures<SampledForceSensor<TsmForcePosition>>);
+
 TEST(SampledForceSensor, UsesThePreviousReadingAndAdvancesTheInnerStateWithIt) {
   const Arm arm;
   const daectl::trajectories::WallTrajectory ref(arm);

@@ -6,6 +6,7 @@
 /// sampled controller that reads one multiplier (e.g. `TsmForcePosition`); measurements in
 /// docs/arm-force-position.md.
 
+#include <concepts>
 #include <string>
 #include <utility>
 
@@ -61,7 +62,12 @@ class SampledForceSensor {
     x(kInnerStates) = y.lambda(0);
   }
 
-  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& x) const {
+  /// The inner controller's failure description (only if it has one).
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& x) const
+    requires requires(const Inner& c, const typename Inner::State& xi) {
+      { c.describe_failure(t, y, xi) } -> std::convertible_to<std::string>;
+    }
+  {
     return inner_.describe_failure(t, seen(y, x), x.template head<kInnerStates>());
   }
 
