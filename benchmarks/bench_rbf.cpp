@@ -7,14 +7,13 @@
 //   BM_RbfTrain_3000Samples        split 70/30 of 3000 samples + train on 2100 (budget ≤ 2 s)
 //   BM_RbfHiddenLayer_9_3_200      H only (what an online weight law would need)
 //
-// The data are a smooth 9-input function resembling τ_cc + G on the §7 sampling box (the same
-// function as tests/unit/test_rbf_network.cpp), uniform with a fixed seed.
+// The data are the compensator's: τ_cc + G of the slider PKM sampled uniformly on the §7 box
+// with a fixed seed (controllers/pkm_compensator.hpp).
 #include <benchmark/benchmark.h>
 
-#include <cmath>
-#include <random>
-
+#include "daectl/controllers/pkm_compensator.hpp"
 #include "daectl/controllers/rbf_network.hpp"
+#include "daectl/models/slider_pm3.hpp"
 
 namespace {
 
@@ -24,40 +23,11 @@ using Compensator = GaussianRbf<9, 3, 200>;
 using CompensatorDyn = GaussianRbf<9, 3, Eigen::Dynamic>;
 using Input = Eigen::Matrix<double, 9, 1>;
 
-Eigen::Vector3d compensator_like(const Input& x) {
-  const double y = x(0), z = x(1), b = x(2), dy = x(3), dz = x(4), db = x(5), ay = x(6), az = x(7), ab = x(8);
-  const double u = (b - M_PI / 6.0) / 0.05;
-  Eigen::Vector3d t;
-  t(0) = 1900.0 * y * std::cos(b - M_PI / 6.0) + 8.0 * std::sin(10.0 * z) * (1.0 + db) +
-         30.0 * (az + 0.5 * ab) * std::cos(b) + 200.0 * dy * dz;
-  t(1) = 768.0 + 2.5 * std::sin(15.0 * y) * std::cos(10.0 * z) + 8.0 * (ay + ab) * std::sin(b) + 30.0 * dy * dy +
-         5.0 * z * db;
-  t(2) = 23.5 + 2.0 * std::sin(1.5 * u) + 0.5 * ay * std::cos(20.0 * y) + 2.0 * dz * db + 0.3 * u * u;
-  return t;
-}
-
-struct Data {
-  Eigen::MatrixXd x, y;
-};
-
-Data make_data(int n, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Input half, mid = Input::Zero();
-  half << 0.07, 0.07, 0.05, 0.1, 0.1, 0.05, 0.2, 0.2, 0.1;
-  mid(2) = M_PI / 6.0;
-  Data d{Eigen::MatrixXd(n, 9), Eigen::MatrixXd(n, 3)};
-  for (int i = 0; i < n; ++i) {
-    Input x;
-    for (int k = 0; k < 9; ++k) x(k) = mid(k) + half(k) * u(rng);
-    d.x.row(i) = x.transpose();
-    d.y.row(i) = compensator_like(x).transpose();
-  }
-  return d;
-}
-
-const Data& data() {
-  static const Data d = make_data(3000, 42);
+/// The compensator's own training data: 3000 samples of τ_cc + G of the slider PKM on the §7
+/// box (controllers/pkm_compensator.hpp), fixed seed.
+const daectl::controllers::CompensatorSamples& data() {
+  static const daectl::controllers::CompensatorSamples d = daectl::controllers::sample_compensator_targets(
+      daectl::models::SliderPm3<double>{}, daectl::controllers::CompensatorSampleBox{}, 3000, 42);
   return d;
 }
 
