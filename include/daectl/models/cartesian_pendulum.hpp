@@ -19,6 +19,7 @@
 #include <string>
 
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::models {
 
@@ -29,23 +30,15 @@ struct CartesianPendulumParams {
   /// [m/s²]; the default makes the period from the horizontal release exactly 2 s.
   Scalar gravity = 13.750371636040745654980191559621114395801712;
 
+  /// Throws std::invalid_argument("CartesianPendulumParams.<field> = <value>: must be positive and finite").
   void validate() const {
-    check("mass", mass);
-    check("length", length);
-    check("gravity", gravity);
+    require("CartesianPendulumParams.mass", mass, positive_finite);
+    require("CartesianPendulumParams.length", length, positive_finite);
+    require("CartesianPendulumParams.gravity", gravity, positive_finite);
   }
   template <class T>
   CartesianPendulumParams<T> cast() const {
     return {T(mass), T(length), T(gravity)};
-  }
-
- private:
-  static void check(const char* field, const Scalar& value) {
-    const double x = scalar_value(value);
-    if (!(std::isfinite(x) && x > 0.0)) {
-      throw std::invalid_argument(std::string("CartesianPendulumParams.") + field + " = " + std::to_string(x) +
-                                  ": must be positive and finite");
-    }
   }
 };
 

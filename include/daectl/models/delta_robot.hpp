@@ -90,6 +90,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::models {
 
@@ -124,63 +125,40 @@ struct DeltaRobotParams {
   /// rho = R - r [m].
   Scalar radius_offset() const { return base_radius - platform_radius; }
 
-  /// Throws std::invalid_argument naming the field and its value.
+  /// Throws std::invalid_argument naming the field and its value
+  /// ("DeltaRobotParams.<field> = <value>: must be …").
   void validate() const {
-    auto fail = [](const std::string& field, double value, const char* why) {
-      throw std::invalid_argument("DeltaRobotParams." + field + " = " + daectl::format_number(value) + ": " + why);
-    };
-    auto positive = [&](const char* field, const Scalar& v) {
-      const double x = daectl::scalar_value(v);
-      if (!(std::isfinite(x) && x > 0.0)) fail(field, x, "must be positive and finite");
-    };
-    auto non_negative = [&](const char* field, const Scalar& v) {
-      const double x = daectl::scalar_value(v);
-      if (!(std::isfinite(x) && x >= 0.0)) fail(field, x, "must be non-negative and finite");
-    };
-    positive("upper_arm_length", upper_arm_length);
-    positive("forearm_length", forearm_length);
-    positive("base_radius", base_radius);
-    non_negative("platform_radius", platform_radius);
-    non_negative("upper_arm_mass", upper_arm_mass);
-    non_negative("forearm_end_mass", forearm_end_mass);
-    non_negative("platform_mass", platform_mass);
-    non_negative("upper_arm_inertia", upper_arm_inertia);
-    non_negative("gravity", gravity);
-    for (int i = 0; i < 3; ++i) {
-      const double a = daectl::scalar_value(leg_azimuths[static_cast<std::size_t>(i)]);
-      if (!std::isfinite(a)) fail("leg_azimuths[" + std::to_string(i) + "]", a, "must be finite");
-    }
-    for (int i = 0; i < 3; ++i) {
-      for (int j = i + 1; j < 3; ++j) {
-        const double ai = daectl::scalar_value(leg_azimuths[static_cast<std::size_t>(i)]);
-        const double aj = daectl::scalar_value(leg_azimuths[static_cast<std::size_t>(j)]);
-        if (std::abs(std::sin(0.5 * (aj - ai))) < 1e-6) {
-          fail("leg_azimuths[" + std::to_string(j) + "]", aj,
-               ("must differ from leg_azimuths[" + std::to_string(i) + "] modulo 2 pi").c_str());
-        }
+    require("DeltaRobotParams.upper_arm_length", upper_arm_length, positive_finite);
+    require("DeltaRobotParams.forearm_length", forearm_length, positive_finite);
+    require("DeltaRobotParams.base_radius", base_radius, positive_finite);
+    require("DeltaRobotParams.platform_radius", platform_radius, non_negative_finite);
+    require("DeltaRobotParams.upper_arm_mass", upper_arm_mass, non_negative_finite);
+    require("DeltaRobotParams.forearm_end_mass", forearm_end_mass, non_negative_finite);
+    require("DeltaRobotParams.platform_mass", platform_mass, non_negative_finite);
+    require("DeltaRobotParams.upper_arm_inertia", upper_arm_inertia, non_negative_finite);
+    require("DeltaRobotParams.gravity", gravity, non_negative_finite);
+    require("DeltaRobotParams.leg_azimuths", leg_azimuths, finite_number);
+    for (std::size_t i = 0; i < 3; ++i) {
+      for (std::size_t j = i + 1; j < 3; ++j) {
+        const double ai = daectl::scalar_value(leg_azimuths[i]);
+        const std::string other = "distinct from leg_azimuths[" + std::to_string(i) + "] modulo 2 pi";
+        require("DeltaRobotParams.leg_azimuths[" + std::to_string(j) + "]", leg_azimuths[j],
+                [ai](double aj) { return std::abs(std::sin(0.5 * (aj - ai))) >= 1e-6; }, other);
       }
     }
-    if (!(daectl::scalar_value(actuated_inertia()) > 0.0)) {
-      fail("upper_arm_inertia", daectl::scalar_value(upper_arm_inertia),
-           "upper_arm_inertia + forearm_end_mass * upper_arm_length^2 must be positive (M would be singular)");
-    }
-    if (!(daectl::scalar_value(moving_platform_mass()) > 0.0)) {
-      fail("platform_mass", daectl::scalar_value(platform_mass),
-           "platform_mass + 3 * forearm_end_mass must be positive (M would be singular)");
-    }
-    if (!(std::isfinite(singularity_tolerance) && singularity_tolerance > 0.0 && singularity_tolerance < 1.0)) {
-      fail("singularity_tolerance", singularity_tolerance, "must be in (0, 1)");
-    }
+    const auto positive = [](double x) { return x > 0.0; };
+    require("DeltaRobotParams.upper_arm_inertia + forearm_end_mass * upper_arm_length^2", actuated_inertia(), positive,
+            "positive (M would be singular)");
+    require("DeltaRobotParams.platform_mass + 3 * forearm_end_mass", moving_platform_mass(), positive,
+            "positive (M would be singular)");
+    require("DeltaRobotParams.singularity_tolerance", singularity_tolerance, open_unit_interval);
   }
 
   /// The same robot with m1, m_b, m_P and I1y multiplied by `factor` (model mismatch, §17):
   /// M, C and g scale by `factor`, the kinematics is unchanged. Throws std::invalid_argument
   /// unless factor is positive and finite.
   DeltaRobotParams with_inertia_scale(double factor) const {
-    if (!(std::isfinite(factor) && factor > 0.0)) {
-      throw std::invalid_argument("DeltaRobotParams::with_inertia_scale: factor = " + daectl::format_number(factor) +
-                                  ": must be positive and finite");
-    }
+    require("DeltaRobotParams::with_inertia_scale: factor", factor, positive_finite);
     DeltaRobotParams p = *this;
     p.upper_arm_mass = upper_arm_mass * factor;
     p.forearm_end_mass = forearm_end_mass * factor;

@@ -71,6 +71,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/planar_surface.hpp"
 
 namespace daectl::models {
@@ -124,25 +125,13 @@ struct PlanarArmParams {
   /// Throws std::invalid_argument naming the field, the index and the value, e.g.
   /// "PlanarArmParams.link_length[1] = -0.75: must be positive and finite".
   void validate() const {
-    auto fail = [](const std::string& field, double value, const char* why) {
-      throw std::invalid_argument("PlanarArmParams." + field + " = " + daectl::format_number(value) + ": " + why);
-    };
-    auto each = [&](const char* name, const LinkVector& v, auto&& ok, const char* why) {
-      for (int i = 0; i < N; ++i) {
-        const double x = scalar_value(v(i));
-        if (!ok(x)) fail(std::string(name) + "[" + std::to_string(i) + "]", x, why);
-      }
-    };
-    auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-    auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
-    auto finite = [](double x) { return std::isfinite(x); };
-    each("link_mass", link_mass, non_negative, "must be non-negative and finite");
-    each("link_length", link_length, positive, "must be positive and finite");
-    each("com_distance", com_distance, finite, "must be finite");
-    each("com_inertia", com_inertia, positive, "must be positive and finite (H would be singular otherwise)");
-    each("joint_damping", joint_damping, non_negative, "must be non-negative and finite");
-    const double g = scalar_value(gravity);
-    if (!(std::isfinite(g) && g >= 0.0)) fail("gravity", g, "must be non-negative and finite");
+    require("PlanarArmParams.link_mass", link_mass, non_negative_finite);
+    require("PlanarArmParams.link_length", link_length, positive_finite);
+    require("PlanarArmParams.com_distance", com_distance, finite_number);
+    require("PlanarArmParams.com_inertia", com_inertia, positive_finite.holds,
+            "positive and finite (H would be singular otherwise)");
+    require("PlanarArmParams.joint_damping", joint_damping, non_negative_finite);
+    require("PlanarArmParams.gravity", gravity, non_negative_finite);
   }
 
   template <class T>

@@ -39,6 +39,7 @@
 
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::models {
 
@@ -73,15 +74,9 @@ class InclinedWall {
   /// Throws std::invalid_argument unless slope_angle ∈ (0, π) and x_intercept is finite.
   explicit InclinedWall(const Scalar& slope_angle = Scalar(0.804), const Scalar& x_intercept = Scalar(1.0))
       : slope_angle_(slope_angle), x_intercept_(x_intercept) {
-    const double a = scalar_value(slope_angle_);
-    if (!(std::isfinite(a) && a > 0.0 && a < std::numbers::pi)) {
-      throw std::invalid_argument("InclinedWall.slope_angle = " + daectl::format_number(a) +
-                                  ": must be in (0, pi) rad (the wall must cross y = 0 exactly once)");
-    }
-    const double x = scalar_value(x_intercept_);
-    if (!std::isfinite(x)) {
-      throw std::invalid_argument("InclinedWall.x_intercept = " + daectl::format_number(x) + ": must be finite");
-    }
+    require("InclinedWall.slope_angle", slope_angle_, [](double a) { return a > 0.0 && a < std::numbers::pi; },
+            "in (0, pi) rad (the wall must cross y = 0 exactly once)");
+    require("InclinedWall.x_intercept", x_intercept_, finite_number);
     using std::cos;
     using std::sin;
     normal_ = Point(-sin(slope_angle_), -cos(slope_angle_));
@@ -132,18 +127,8 @@ class CircularSurface {
   /// Throws std::invalid_argument unless the centre is finite and the radius positive and finite.
   CircularSurface(const Point& centre, const Scalar& radius, FreeSide free_side = FreeSide::kOutside)
       : centre_(centre), radius_(radius), free_side_(free_side) {
-    for (int i = 0; i < 2; ++i) {
-      const double c = scalar_value(centre_(i));
-      if (!std::isfinite(c)) {
-        throw std::invalid_argument("CircularSurface.centre[" + std::to_string(i) + "] = " + daectl::format_number(c) +
-                                    ": must be finite");
-      }
-    }
-    const double r = scalar_value(radius_);
-    if (!(std::isfinite(r) && r > 0.0)) {
-      throw std::invalid_argument("CircularSurface.radius = " + daectl::format_number(r) +
-                                  ": must be positive and finite");
-    }
+    require("CircularSurface.centre", centre_, finite_number);
+    require("CircularSurface.radius", radius_, positive_finite);
     sign_ = free_side_ == FreeSide::kOutside ? Scalar(1.0) : Scalar(-1.0);
   }
 

@@ -109,6 +109,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::models {
 
@@ -134,48 +135,26 @@ struct SliderPm3Params {
   /// Throws std::invalid_argument naming the field and its value. m_p > 0 and I_p > 0 make M
   /// positive definite everywhere (M = diag(m_p, m_p, I_p) + positive semidefinite terms).
   void validate() const {
-    auto fail = [](const std::string& field, double value, const char* why) {
-      throw std::invalid_argument("SliderPm3Params." + field + " = " + daectl::format_number(value) +
-                                  ": " + why);
-    };
-    auto positive = [&](const std::string& field, const Scalar& v) {
-      const double x = daectl::scalar_value(v);
-      if (!(std::isfinite(x) && x > 0.0)) fail(field, x, "must be positive and finite");
-    };
-    auto non_negative = [&](const std::string& field, const Scalar& v) {
-      const double x = daectl::scalar_value(v);
-      if (!(std::isfinite(x) && x >= 0.0)) fail(field, x, "must be non-negative and finite");
-    };
-    auto indexed = [](const char* name, std::size_t i) { return std::string(name) + "[" + std::to_string(i) + "]"; };
-    positive("platform_mass", platform_mass);
-    positive("platform_inertia", platform_inertia);
-    for (std::size_t i = 0; i < 3; ++i) non_negative(indexed("leg_masses", i), leg_masses[i]);
-    for (std::size_t i = 0; i < 4; ++i) non_negative(indexed("slider_masses", i), slider_masses[i]);
-    for (std::size_t i = 0; i < 3; ++i) positive(indexed("leg_lengths", i), leg_lengths[i]);
-    non_negative(indexed("platform_offsets", 0), platform_offsets[0]);
-    non_negative(indexed("platform_offsets", 1), platform_offsets[1]);
-    {
-      // r3 = 0 would make beta unactuated everywhere (j3 = 0, rank J = 2).
-      const double r3 = daectl::scalar_value(platform_offsets[2]);
-      if (!(std::isfinite(r3) && r3 > 0.0)) {
-        fail("platform_offsets[2]", r3, "must be positive and finite (r3 = 0 leaves beta unactuated)");
-      }
-    }
-    for (std::size_t i = 0; i < 3; ++i) non_negative(indexed("base_offsets", i), base_offsets[i]);
-    non_negative("gravity", gravity);
-    if (!(std::isfinite(singularity_tolerance) && singularity_tolerance > 0.0 && singularity_tolerance < 1.0)) {
-      fail("singularity_tolerance", singularity_tolerance, "must be in (0, 1)");
-    }
+    require("SliderPm3Params.platform_mass", platform_mass, positive_finite);
+    require("SliderPm3Params.platform_inertia", platform_inertia, positive_finite);
+    require("SliderPm3Params.leg_masses", leg_masses, non_negative_finite);
+    require("SliderPm3Params.slider_masses", slider_masses, non_negative_finite);
+    require("SliderPm3Params.leg_lengths", leg_lengths, positive_finite);
+    require("SliderPm3Params.platform_offsets[0]", platform_offsets[0], non_negative_finite);
+    require("SliderPm3Params.platform_offsets[1]", platform_offsets[1], non_negative_finite);
+    // r3 = 0 would make beta unactuated everywhere (j3 = 0, rank J = 2).
+    require("SliderPm3Params.platform_offsets[2]", platform_offsets[2], positive_finite.holds,
+            "positive and finite (r3 = 0 leaves beta unactuated)");
+    require("SliderPm3Params.base_offsets", base_offsets, non_negative_finite);
+    require("SliderPm3Params.gravity", gravity, non_negative_finite);
+    require("SliderPm3Params.singularity_tolerance", singularity_tolerance, open_unit_interval);
   }
 
   /// The same manipulator with every mass and I_p multiplied by `factor` (model mismatch): M, C
   /// and G scale by `factor`, the kinematics is unchanged. Throws std::invalid_argument unless
   /// factor is positive and finite.
   SliderPm3Params with_inertia_scale(double factor) const {
-    if (!(std::isfinite(factor) && factor > 0.0)) {
-      throw std::invalid_argument("SliderPm3Params::with_inertia_scale: factor = " +
-                                  daectl::format_number(factor) + ": must be positive and finite");
-    }
+    require("SliderPm3Params::with_inertia_scale: factor", factor, positive_finite);
     SliderPm3Params p = *this;
     p.platform_mass = platform_mass * factor;
     p.platform_inertia = platform_inertia * factor;
