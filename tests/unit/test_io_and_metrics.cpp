@@ -11,7 +11,7 @@
 #include <string>
 
 #include "daectl/io/csv_writer.hpp"
-#include "daectl/sim/disturbance.hpp"
+#include "daectl/core/disturbance.hpp"
 #include "daectl/sim/metrics.hpp"
 #include "tests/support/eigen_testing.hpp"
 

@@ -53,7 +53,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/sim/consistent_ic.hpp"
-#include "daectl/sim/disturbance.hpp"
+#include "daectl/core/disturbance.hpp"
 #include "daectl/sim/ggl_system.hpp"
 #include "daectl/sim/ida_stepper.hpp"
 

@@ -60,10 +60,10 @@
 #include "daectl/core/constrained_model.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/core/dense_lu.hpp"
+#include "daectl/core/disturbance.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
-#include "daectl/sim/disturbance.hpp"
 
 namespace daectl::sim {
 

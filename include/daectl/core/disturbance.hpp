@@ -7,6 +7,10 @@
 /// - `WhiteNoise<N>` is drawn once per control sample by the simulation loop and held
 ///   (zero-order hold) over the sample; no random number is ever drawn inside a residual.
 /// The total disturbance is the sum of both.
+///
+/// Both are plain values without SUNDIALS (core, `daectl::daectl`): the simulator
+/// (`sim::GglSystem`, `sim::ClosedLoop`) applies them, and a test rig or a controller test can
+/// use the same signals without it.
 
 #include <array>
 #include <cmath>
@@ -16,8 +20,9 @@
 #include <string>
 
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
-namespace daectl::sim {
+namespace daectl {
 
 /// d(t) = Σ_k a_k ⊙ sin(ω_k t + φ_k) with up to kMaxTerms terms, each with its own amplitude
 /// vector (N·m or N per coordinate), angular frequency ω_k [rad/s] and phase vector φ_k [rad].
@@ -30,12 +35,9 @@ class SinusoidalDisturbance {
   SinusoidalDisturbance& add(const Vector<double, N>& amplitude, double angular_frequency,
                              const Vector<double, N>& phase = Vector<double, N>::Zero()) {
     if (count_ == kMaxTerms) throw std::invalid_argument("SinusoidalDisturbance: at most " + std::to_string(kMaxTerms) + " terms");
-    if (!amplitude.allFinite()) throw std::invalid_argument("SinusoidalDisturbance.amplitude: must be finite");
-    if (!phase.allFinite()) throw std::invalid_argument("SinusoidalDisturbance.phase: must be finite");
-    if (!std::isfinite(angular_frequency) || angular_frequency < 0.0) {
-      throw std::invalid_argument("SinusoidalDisturbance.angular_frequency = " + std::to_string(angular_frequency) +
-                                  ": must be finite and non-negative");
-    }
+    require("SinusoidalDisturbance.amplitude", amplitude, finite_number);
+    require("SinusoidalDisturbance.phase", phase, finite_number);
+    require("SinusoidalDisturbance.angular_frequency", angular_frequency, non_negative_finite);
     terms_[count_++] = Term{amplitude, angular_frequency, phase};
     return *this;
   }
@@ -78,12 +80,7 @@ class WhiteNoise {
   WhiteNoise() = default;
   WhiteNoise(const Vector<double, N>& standard_deviation, std::uint64_t seed)
       : sigma_(standard_deviation), engine_(seed) {
-    for (int i = 0; i < N; ++i) {
-      if (!(std::isfinite(sigma_(i)) && sigma_(i) >= 0.0)) {
-        throw std::invalid_argument("WhiteNoise.standard_deviation[" + std::to_string(i) + "] = " + std::to_string(sigma_(i)) +
-                                    ": must be finite and non-negative");
-      }
-    }
+    require("WhiteNoise.standard_deviation", sigma_, non_negative_finite);
   }
 
   /// The next held sample (call once per control sample).
@@ -118,4 +115,11 @@ class WhiteNoise {
   bool has_spare_ = false;
 };
 
-}  // namespace daectl::sim
+namespace sim {
+/// The names of daectl 0.1, when this header was sim/disturbance.hpp (CHANGELOG.md); new code
+/// writes daectl::SinusoidalDisturbance and daectl::WhiteNoise.
+using daectl::SinusoidalDisturbance;
+using daectl::WhiteNoise;
+}  // namespace sim
+
+}  // namespace daectl
