@@ -64,6 +64,7 @@
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::sim {
 
@@ -88,16 +89,11 @@ struct GglTolerances {
   std::optional<double> velocity;          ///< atol of every v [m/s or rad/s]
   std::optional<double> controller_state;  ///< atol of every continuous controller state
 
+  /// Throws std::invalid_argument("GglTolerances.<field> = <value>: must be positive and finite").
   void validate() const {
-    auto check = [](const char* field, const std::optional<double>& value) {
-      if (value && !(*value > 0.0 && std::isfinite(*value))) {
-        throw std::invalid_argument(std::string("GglTolerances.") + field + " = " + format_number(*value) +
-                                    ": must be positive and finite");
-      }
-    };
-    check("position", position);
-    check("velocity", velocity);
-    check("controller_state", controller_state);
+    require("GglTolerances.position", position, positive_finite);
+    require("GglTolerances.velocity", velocity, positive_finite);
+    require("GglTolerances.controller_state", controller_state, positive_finite);
   }
 };
 

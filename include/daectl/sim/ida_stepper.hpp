@@ -57,6 +57,7 @@
 #include "daectl/core/dense_lu.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::sim {
 
@@ -105,16 +106,12 @@ struct IdaSettings {
   bool index_aware_newton = true;
   LinearSolverKind linear_solver = LinearSolverKind::kEigenDense;
 
+  /// Throws std::invalid_argument("IdaSettings.<field> = <value>: must be …").
   void validate() const {
-    auto bad = [](const char* field, double value, const char* why) {
-      throw std::invalid_argument(std::string("IdaSettings.") + field + " = " + format_number(value) + ": " + why);
-    };
-    if (!(relative_tolerance > 0.0 && relative_tolerance < 1.0)) bad("relative_tolerance", relative_tolerance, "must be in (0, 1)");
-    if (initial_step && !(*initial_step > 0.0 && std::isfinite(*initial_step))) {
-      bad("initial_step", *initial_step, "must be positive and finite");
-    }
-    if (!(max_steps_per_call > 0)) bad("max_steps_per_call", static_cast<double>(max_steps_per_call), "must be positive");
-    if (!(max_order >= 1 && max_order <= 5)) bad("max_order", max_order, "must be in 1..5");
+    require("IdaSettings.relative_tolerance", relative_tolerance, open_unit_interval);
+    require("IdaSettings.initial_step", initial_step, positive_finite);
+    require("IdaSettings.max_steps_per_call", max_steps_per_call, [](double n) { return n > 0.0; }, "positive");
+    require("IdaSettings.max_order", max_order, [](double k) { return k >= 1.0 && k <= 5.0; }, "in 1..5");
   }
 };
 
@@ -315,7 +312,8 @@ class IdaStepper {
   /// `initial_step` when given, else `IdaSettings::initial_step`, else the system's estimate.
   void initialize(double t0, const StateVector& y0, const StateVector& yp0, const StateVector& atol,
                   std::optional<double> initial_step = std::nullopt) {
-    if (!(atol.array() > 0.0).all() || !atol.allFinite()) throw std::invalid_argument("IdaStepper: every absolute tolerance must be positive and finite");
+    require("IdaStepper::initialize: atol", atol, positive_finite);
+    require("IdaStepper::initialize: initial_step", initial_step, positive_finite);
     void* mem = impl_->mem.get();
     map(impl_->y) = y0;
     map(impl_->yp) = yp0;
@@ -338,10 +336,6 @@ class IdaStepper {
       check(IDAReInit(mem, t0, impl_->y.get(), impl_->yp.get()), "IDAReInit");
       set_tolerances();
       ++reinitializations_;
-    }
-    if (initial_step && !(*initial_step > 0.0 && std::isfinite(*initial_step))) {
-      throw std::invalid_argument("IdaStepper::initialize: initial_step = " + format_number(*initial_step) +
-                                  ": must be positive and finite");
     }
     impl_->initial_step = initial_step ? *initial_step : initial_step_for(y0, yp0, atol);
     check(IDASetInitStep(mem, impl_->initial_step), "IDASetInitStep");
