@@ -87,31 +87,37 @@ void BM_DeltaIterationMatrixDenseLu(benchmark::State& state) {
 }
 BENCHMARK(BM_DeltaIterationMatrixDenseLu);
 
+/// One sample's control work as the loop does it: the reference (IK of the path point) and
+/// the law.
 template <class Controller>
 void run_compute(benchmark::State& state, const Controller& c) {
   DeltaFixture f;
+  const Reference reference(f.model, daectl::trajectories::FigureEight{});
   daectl::PlantMeasurement<6, 3> meas;
   meas.q = f.y.head<6>();
   meas.v = f.y.segment<6>(6);
-  typename Controller::State x = c.initial_state(0.0, meas);
+  daectl::trajectories::JointReference r = reference.at(0.0);
+  typename Controller::State x = c.initial_state(0.0, meas, r);
   double t = 0.0;
   for (auto _ : state) {
     t += 1e-3;
-    const auto out = c.compute(t, meas, x);
+    const daectl::KinematicStatus status = reference.evaluate(t, r);
+    benchmark::DoNotOptimize(status);
+    const auto out = c.compute(t, meas, x, r);
     benchmark::DoNotOptimize(out.u.data());
   }
 }
 
 void BM_BacksteppingCompute(benchmark::State& state) {
   const DeltaRobotd model;
-  const daectl::controllers::Backstepping<Reference> c(model, Reference(model, daectl::trajectories::FigureEight{}));
+  const daectl::controllers::Backstepping c(model);
   run_compute(state, c);
 }
 BENCHMARK(BM_BacksteppingCompute);
 
 void BM_DscSmcCompute(benchmark::State& state) {
   const DeltaRobotd model;
-  const daectl::controllers::DscSmc<Reference> c(model, Reference(model, daectl::trajectories::FigureEight{}));
+  const daectl::controllers::DscSmc c(model);
   run_compute(state, c);
 }
 BENCHMARK(BM_DscSmcCompute);

@@ -22,7 +22,7 @@ using daectl::Vector;
 using daectl::Vector3d;
 using daectl::models::DeltaRobotd;
 using Reference = daectl::trajectories::DeltaJointReference<daectl::trajectories::FigureEight>;
-using Controller = daectl::controllers::Backstepping<Reference>;
+using Controller = daectl::controllers::Backstepping;
 
 constexpr double kDuration = 10.0;
 
@@ -34,7 +34,7 @@ struct Run {
 Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::sim::LinearSolverKind solver, double noise) {
   const DeltaRobotd model;
   const Reference reference(model, daectl::trajectories::FigureEight{});
-  const Controller controller(model, reference);
+  const Controller controller(model);
   const Vector3d p0 = reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005);
   Vector<double, 6> s0;
   s0 << model.inverse_kinematics(p0), p0;
@@ -53,7 +53,7 @@ Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::
   if (noise > 0) disturbances.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), 1);
   Run run;
   run.theta.reserve(static_cast<std::size_t>(kDuration / s.sample_period) + 1);
-  run.result = daectl::sim::simulate(model, controller, s0, Vector<double, 6>::Zero(), disturbances, s,
+  run.result = daectl::sim::simulate(model, controller, reference, s0, Vector<double, 6>::Zero(), disturbances, s,
                                      [&](const auto& sample) { run.theta.push_back(sample.q.template head<3>()); });
   return run;
 }

@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     const examples::DeltaSetup setup = examples::make_delta_setup(options);
     controllers::BacksteppingGains gains;
     gains.torque_limit = options.torque_limit_gain();
-    const controllers::Backstepping<examples::DeltaReference> controller(setup.controller_model, setup.reference, gains);
+    const controllers::Backstepping controller(setup.controller_model, gains);
     const examples::DeltaMetrics m = examples::run_delta("backstepping", "delta_backstepping", controller, setup, options);
     examples::print_delta_table(std::cout, {m}, options);
     std::cout << "\nwrote " << options.out << "/delta_backstepping.csv\n";

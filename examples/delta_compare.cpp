@@ -24,9 +24,8 @@ int main(int argc, char** argv) {
     backstepping_gains.torque_limit = options.torque_limit_gain();
     controllers::DscSmcGains dsc_smc_gains;
     dsc_smc_gains.torque_limit = options.torque_limit_gain();
-    const controllers::Backstepping<examples::DeltaReference> backstepping(setup.controller_model, setup.reference,
-                                                                           backstepping_gains);
-    const controllers::DscSmc<examples::DeltaReference> dsc_smc(setup.controller_model, setup.reference, dsc_smc_gains);
+    const controllers::Backstepping backstepping(setup.controller_model, backstepping_gains);
+    const controllers::DscSmc dsc_smc(setup.controller_model, dsc_smc_gains);
     std::vector<examples::DeltaMetrics> runs;
     runs.push_back(examples::run_delta("backstepping", "delta_compare_backstepping", backstepping, setup, options));
     runs.push_back(examples::run_delta("dsc_smc", "delta_compare_dsc_smc", dsc_smc, setup, options));

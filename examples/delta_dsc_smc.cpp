@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
     const examples::DeltaSetup setup = examples::make_delta_setup(options);
     controllers::DscSmcGains gains;
     gains.torque_limit = options.torque_limit_gain();
-    const controllers::DscSmc<examples::DeltaReference> controller(setup.controller_model, setup.reference, gains);
+    const controllers::DscSmc controller(setup.controller_model, gains);
     const examples::DeltaMetrics m = examples::run_delta("dsc_smc", "delta_dsc_smc", controller, setup, options);
     examples::print_delta_table(std::cout, {m}, options);
     std::cout << "\nwrote " << options.out << "/delta_dsc_smc.csv\n";

@@ -216,7 +216,7 @@ DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, co
   std::vector<double> row(delta_csv_columns(with_limit).size());
 
   auto observer = [&](const auto& s) {
-    const trajectories::JointReference ref = setup.reference.at(s.t);
+    const trajectories::JointReference& ref = s.reference;  // the sample the controller followed
     const Vector3d joint_error = s.q.template head<3>() - ref.position;
     const Vector3d cart_error = s.q.template tail<3>() - ref.cartesian.position;
     const double ej = joint_error.cwiseAbs().maxCoeff();
@@ -246,7 +246,8 @@ DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, co
   };
 
   const sim::LoopResult result =
-      sim::simulate(setup.plant, controller, setup.s0, Vector<double, 6>::Zero(), o.disturbances(), settings, observer);
+      sim::simulate(setup.plant, controller, setup.reference, setup.s0, Vector<double, 6>::Zero(), o.disturbances(),
+                    settings, observer);
   csv.commit();
 
   DeltaMetrics m;

@@ -7,6 +7,7 @@
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -98,17 +99,21 @@ TEST(Allocations, DeltaReducedDynamicsAndJointReference) {
 TEST(Allocations, BacksteppingHotPaths) {
   const DeltaRobotd robot;
   const EightReference ref(robot, FigureEight{});
-  const daectl::controllers::Backstepping<EightReference> ctrl(robot, ref);
+  const daectl::controllers::Backstepping ctrl(robot);
   const Measurement y = measurement_near_reference(robot, ref, 0.4);
-  daectl::controllers::Backstepping<EightReference>::State x = ctrl.initial_state(0.0, y);
-  daectl::controllers::Backstepping<EightReference>::Output out = ctrl.compute(0.4, y, x);  // warm-up
-  ctrl.advance_state(0.4, 1e-3, y, x);
-  (void)ctrl.state_derivative(0.4, y, x);
+  const daectl::trajectories::JointReference r0 = ref.at(0.4);
+  daectl::controllers::Backstepping::State x = ctrl.initial_state(0.0, y, r0);
+  daectl::controllers::Backstepping::Output out = ctrl.compute(0.4, y, x, r0);  // warm-up
+  ctrl.advance_state(0.4, 1e-3, y, x, r0);
+  (void)ctrl.state_derivative(0.4, y, x, r0);
+  daectl::trajectories::JointReference r;
   {
     AllocationGuard guard;
-    out = ctrl.compute(0.401, y, x);
-    ctrl.advance_state(0.401, 1e-3, y, x);
-    const daectl::controllers::Backstepping<EightReference>::State dx = ctrl.state_derivative(0.401, y, x);
+    const KinematicStatus rs = ref.evaluate(0.401, r);
+    out = ctrl.compute(0.401, y, x, r);
+    ctrl.advance_state(0.401, 1e-3, y, x, r);
+    const daectl::controllers::Backstepping::State dx = ctrl.state_derivative(0.401, y, x, r);
+    do_not_optimize(&rs);
     do_not_optimize(&out);
     do_not_optimize(&dx);
   }
@@ -122,17 +127,21 @@ TEST(Allocations, DscSmcHotPaths) {
     daectl::controllers::DscSmcGains gains;
     gains.boundary_layer_sign = boundary_layer;
     gains.torque_limit = 50.0;  // exercise the saturation branch too
-    const daectl::controllers::DscSmc<EightReference> ctrl(robot, ref, gains);
+    const daectl::controllers::DscSmc ctrl(robot, gains);
     const Measurement y = measurement_near_reference(robot, ref, 0.4);
-    daectl::controllers::DscSmc<EightReference>::State x = ctrl.initial_state(0.4, y);
-    daectl::controllers::DscSmc<EightReference>::Output out = ctrl.compute(0.4, y, x);  // warm-up
-    (void)ctrl.advance_state(0.4, 1e-3, y, x);
-    (void)ctrl.state_derivative(0.4, y, x);
+    const daectl::trajectories::JointReference r0 = ref.at(0.4);
+    daectl::controllers::DscSmc::State x = ctrl.initial_state(0.4, y, r0);
+    daectl::controllers::DscSmc::Output out = ctrl.compute(0.4, y, x, r0);  // warm-up
+    (void)ctrl.advance_state(0.4, 1e-3, y, x, r0);
+    (void)ctrl.state_derivative(0.4, y, x, r0);
+    daectl::trajectories::JointReference r;
     {
       AllocationGuard guard;
-      out = ctrl.compute(0.401, y, x);
-      const ControlStatus s = ctrl.advance_state(0.401, 1e-3, y, x);
-      const daectl::controllers::DscSmc<EightReference>::State dx = ctrl.state_derivative(0.402, y, x);
+      const KinematicStatus rs = ref.evaluate(0.401, r);
+      out = ctrl.compute(0.401, y, x, r);
+      const ControlStatus s = ctrl.advance_state(0.401, 1e-3, y, x, r);
+      const daectl::controllers::DscSmc::State dx = ctrl.state_derivative(0.402, y, x, r);
+      do_not_optimize(&rs);
       do_not_optimize(&out);
       do_not_optimize(&s);
       do_not_optimize(&dx);
@@ -143,18 +152,25 @@ TEST(Allocations, DscSmcHotPaths) {
 
 TEST(Allocations, ControllersReportFailuresWithoutAllocating) {
   const DeltaRobotd robot;
+  // An unreachable path point fails in the generator; a non-finite sample fails in the law.
   const daectl::trajectories::DeltaJointReference<daectl::trajectories::Circle> far(
       robot, daectl::trajectories::Circle(0.9));
-  const daectl::controllers::DscSmc<decltype(far)> ctrl(robot, far);
+  const daectl::controllers::DscSmc ctrl(robot);
   Measurement y;
   y.q.head<3>() = Vector3d::Constant(0.3);
-  daectl::controllers::DscSmc<decltype(far)>::State x = Vector3d::Zero();
-  daectl::controllers::DscSmc<decltype(far)>::Output out = ctrl.compute(0.0, y, x);
+  daectl::controllers::DscSmc::State x = Vector3d::Zero();
+  daectl::trajectories::JointReference r;
+  r.position.setConstant(std::nan(""));
+  KinematicStatus rs = far.evaluate(0.0, r);
+  daectl::controllers::DscSmc::Output out = ctrl.compute(0.0, y, x, r);
   {
     AllocationGuard guard;
-    out = ctrl.compute(0.1, y, x);
+    rs = far.evaluate(0.1, r);
+    out = ctrl.compute(0.1, y, x, r);
+    do_not_optimize(&rs);
     do_not_optimize(&out);
   }
+  EXPECT_NE(rs, KinematicStatus::kOk);
   EXPECT_EQ(out.status, ControlStatus::kReferenceUnavailable);
 }
 

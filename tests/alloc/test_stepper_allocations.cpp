@@ -19,7 +19,8 @@ using daectl::Vector;
 using daectl::Vector3d;
 using Reference = daectl::trajectories::DeltaJointReference<daectl::trajectories::FigureEight>;
 
-/// Counts allocations between output sample `from` and sample `to` of a closed-loop run.
+/// Counts allocations between output sample `from` and sample `to` of a closed-loop run whose
+/// controller follows the figure-eight (the loop evaluates the reference at every sample).
 template <class Controller>
 std::size_t allocations_in_loop(const Controller& controller, daectl::sim::LoopSettings s,
                                 daectl::sim::Disturbances<6> disturbances = {}) {
@@ -28,7 +29,8 @@ std::size_t allocations_in_loop(const Controller& controller, daectl::sim::LoopS
   Vector<double, 6> s0;
   s0 << model.inverse_kinematics(p0), p0;
   daectl::testing::SampleWindowAllocationCounter window(20, 220);
-  (void)daectl::sim::simulate(model, controller, s0, Vector<double, 6>::Zero(), disturbances, s,
+  const Reference reference(model, daectl::trajectories::FigureEight{});
+  (void)daectl::sim::simulate(model, controller, reference, s0, Vector<double, 6>::Zero(), disturbances, s,
                               [&](const auto& sample) { window.observe(sample.index); });
   EXPECT_TRUE(window.reached_end());
   return window.count();
@@ -53,12 +55,12 @@ class LoopAllocations : public ::testing::Test {
 
 TEST_F(LoopAllocations, PositiveControlSeesAnAllocationInTheObserverWindow) {
   // The same window with an allocation inside proves the counter is armed there.
-  const daectl::controllers::Backstepping<Reference> c(model, reference);
+  const daectl::controllers::Backstepping c(model);
   const Vector3d p0(0.01, -0.01, -0.695);
   Vector<double, 6> s0;
   s0 << model.inverse_kinematics(p0), p0;
   std::size_t start = 0, count = 0;
-  (void)daectl::sim::simulate(model, c, s0, Vector<double, 6>::Zero(), {},
+  (void)daectl::sim::simulate(model, c, reference, s0, Vector<double, 6>::Zero(), {},
                               settings(daectl::sim::RestartPolicy::kShiftHistory, daectl::sim::ControllerMode::kSampled),
                               [&](const auto& sample) {
                                 if (sample.index == 20) {
@@ -75,12 +77,12 @@ TEST_F(LoopAllocations, PositiveControlSeesAnAllocationInTheObserverWindow) {
 }
 
 TEST_F(LoopAllocations, SampledBacksteppingWithHistoryShift) {
-  const daectl::controllers::Backstepping<Reference> c(model, reference);
+  const daectl::controllers::Backstepping c(model);
   EXPECT_EQ(allocations_in_loop(c, settings(daectl::sim::RestartPolicy::kShiftHistory, daectl::sim::ControllerMode::kSampled)), 0u);
 }
 
 TEST_F(LoopAllocations, SampledDscSmcWithReinitializationAndNoise) {
-  const daectl::controllers::DscSmc<Reference> c(model, reference);
+  const daectl::controllers::DscSmc c(model);
   daectl::sim::Disturbances<6> d;
   d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 3);
   d.smooth.add(Vector<double, 6>::Constant(0.5), 20.0);
@@ -88,12 +90,12 @@ TEST_F(LoopAllocations, SampledDscSmcWithReinitializationAndNoise) {
 }
 
 TEST_F(LoopAllocations, SampledBacksteppingPlainContinuation) {
-  const daectl::controllers::Backstepping<Reference> c(model, reference);
+  const daectl::controllers::Backstepping c(model);
   EXPECT_EQ(allocations_in_loop(c, settings(daectl::sim::RestartPolicy::kContinue, daectl::sim::ControllerMode::kSampled)), 0u);
 }
 
 TEST_F(LoopAllocations, ContinuousDscSmcInsideTheResidual) {
-  const daectl::controllers::DscSmc<Reference> c(model, reference);
+  const daectl::controllers::DscSmc c(model);
   EXPECT_EQ(allocations_in_loop(c, settings(daectl::sim::RestartPolicy::kContinue, daectl::sim::ControllerMode::kContinuous)), 0u);
 }
 

@@ -24,8 +24,8 @@ using daectl::Vector;
 using daectl::Vector3d;
 using daectl::models::DeltaRobotd;
 using Reference = daectl::trajectories::DeltaJointReference<daectl::trajectories::FigureEight>;
-using Backstepping = daectl::controllers::Backstepping<Reference>;
-using DscSmc = daectl::controllers::DscSmc<Reference>;
+using daectl::controllers::Backstepping;
+using daectl::controllers::DscSmc;
 using daectl::sim::LoopSettings;
 
 static_assert(daectl::sim::DaeSystem<daectl::sim::GglSystem<DeltaRobotd>>);
@@ -54,13 +54,16 @@ struct ErrorTrace {
   double max_residual = 0.0;
 };
 
+/// The controller follows `reference`; the error is taken against the reference sample the
+/// loop handed to the controller.
 template <class Controller>
 ErrorTrace run(const Controller& controller, const Reference& reference, const DeltaRobotd& plant, const LoopSettings& s,
                double t_after, daectl::sim::Disturbances<6> disturbances = {}) {
   ErrorTrace trace;
   const Vector<double, 6> s0 = small_offset_start(plant, reference);
-  const auto result = daectl::sim::simulate(plant, controller, s0, Vector<double, 6>::Zero(), disturbances, s, [&](const auto& sample) {
-    const double e = (sample.q.template head<3>() - reference.at(sample.t).position).cwiseAbs().maxCoeff();
+  const auto result = daectl::sim::simulate(plant, controller, reference, s0, Vector<double, 6>::Zero(), disturbances, s,
+                                            [&](const auto& sample) {
+    const double e = (sample.q.template head<3>() - sample.reference.position).cwiseAbs().maxCoeff();
     if (sample.t >= t_after - 1e-12) trace.max_after = std::max(trace.max_after, e);
     trace.final_error = e;
   });
@@ -119,7 +122,7 @@ class DeltaClosedLoop : public ::testing::Test {
 TEST_F(DeltaClosedLoop, SampledBacksteppingSettlesToTheZohFloor) {
   // docs/theory/delta-robot.md §14: the backstepping residual at Ts = 1 ms is of order 1e-4 rad; the
   // test allows ten times that. The loop must also keep the constraints at the solver level.
-  const ErrorTrace t = run(Backstepping(model, reference), reference, model, delta_settings(2.0), 1.0);
+  const ErrorTrace t = run(Backstepping(model), reference, model, delta_settings(2.0), 1.0);
   EXPECT_LT(t.max_after, 1e-3);
   EXPECT_LT(t.max_residual, 1e-9);
 }
@@ -127,7 +130,7 @@ TEST_F(DeltaClosedLoop, SampledBacksteppingSettlesToTheZohFloor) {
 TEST_F(DeltaClosedLoop, SampledDscSmcSettlesToTheFilterLagFloor) {
   // docs/theory/delta-robot.md §14: the DSC-SMC residual ≈ 2e-3 rad is dominated by the filter lag
   // (∝ T = 5 ms); the test allows 2.5 times that.
-  const ErrorTrace t = run(DscSmc(model, reference), reference, model, delta_settings(2.0), 1.0);
+  const ErrorTrace t = run(DscSmc(model), reference, model, delta_settings(2.0), 1.0);
   EXPECT_LT(t.max_after, 5e-3);
   EXPECT_LT(t.max_residual, 1e-9);
 }
@@ -137,14 +140,14 @@ TEST_F(DeltaClosedLoop, ContinuousBacksteppingConvergesExponentially) {
   // z2ᵀc2z2 ≤ −2·min(c)·V: from a 1.4 cm offset the joint error is below 1e-6 rad within 2 s.
   LoopSettings s = delta_settings(2.0, 1e-9);
   s.mode = daectl::sim::ControllerMode::kContinuous;
-  const ErrorTrace t = run(Backstepping(model, reference), reference, model, s, 2.0);
+  const ErrorTrace t = run(Backstepping(model), reference, model, s, 2.0);
   EXPECT_LT(t.final_error, 1e-6);
 }
 
 TEST_F(DeltaClosedLoop, ContinuousDscSmcRuns) {
   LoopSettings s = delta_settings(1.0);
   s.mode = daectl::sim::ControllerMode::kContinuous;
-  const ErrorTrace t = run(DscSmc(model, reference), reference, model, s, 0.5);
+  const ErrorTrace t = run(DscSmc(model), reference, model, s, 0.5);
   EXPECT_LT(t.max_after, 5e-3);
 }
 
@@ -153,8 +156,8 @@ TEST_F(DeltaClosedLoop, WhiteNoiseKeepsTheErrorBounded) {
   // (docs/theory/delta-robot.md §14 gives ≈4e-2 rad for backstepping under the larger mismatch case).
   daectl::sim::Disturbances<6> d;
   d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 7);
-  const ErrorTrace b = run(Backstepping(model, reference), reference, model, delta_settings(2.0), 1.0, d);
-  const ErrorTrace c = run(DscSmc(model, reference), reference, model, delta_settings(2.0), 1.0, d);
+  const ErrorTrace b = run(Backstepping(model), reference, model, delta_settings(2.0), 1.0, d);
+  const ErrorTrace c = run(DscSmc(model), reference, model, delta_settings(2.0), 1.0, d);
   EXPECT_LT(b.max_after, 2e-2);
   EXPECT_LT(c.max_after, 2e-2);
   EXPECT_GT(b.max_after, 0.0);
@@ -173,7 +176,7 @@ TEST_F(DeltaClosedLoop, HistoryShiftAgreesWithATightReinitializedReference) {
     s.ida.initial_step = h0;
     s.ida.max_steps_per_call = 100000;
     std::vector<Vector3d> theta;
-    const auto result = daectl::sim::simulate(model, Backstepping(model, reference), small_offset_start(model, reference),
+    const auto result = daectl::sim::simulate(model, Backstepping(model), reference, small_offset_start(model, reference),
                                               Vector<double, 6>::Zero(), d, s,
                                               [&](const auto& sample) { theta.push_back(sample.q.template head<3>()); });
     residual = result.max_constraint_residual;
@@ -202,7 +205,7 @@ TEST_F(DeltaClosedLoop, HistoryShiftReportsTheMultipliersOfTheNewInput) {
   s.restart = daectl::sim::RestartPolicy::kShiftHistory;
   double max_diff = 0.0, max_lambda = 0.0, max_jump = 0.0;
   Vector3d previous = Vector3d::Zero();
-  (void)daectl::sim::simulate(model, Backstepping(model, reference), small_offset_start(model, reference),
+  (void)daectl::sim::simulate(model, Backstepping(model), reference, small_offset_start(model, reference),
                               Vector<double, 6>::Zero(), d, s, [&](const auto& sample) {
                                 const daectl::sim::detail::KktFactor<DeltaRobotd> kkt(model, sample.q);
                                 const Vector<double, 6> f = model.input_matrix(sample.q) * sample.u + sample.disturbance;
@@ -220,7 +223,7 @@ TEST_F(DeltaClosedLoop, UnreachableReferenceNamesTimeAndPose) {
   // An amplitude of 1.2 m leaves the workspace part-way through the first half period.
   const Reference far(model, daectl::trajectories::FigureEight(1.2, 0.1));
   try {
-    (void)run(Backstepping(model, far), reference, model, delta_settings(1.0), 1.0);
+    (void)run(Backstepping(model), far, model, delta_settings(1.0), 1.0);
     FAIL() << "expected a SimulationError";
   } catch (const daectl::sim::SimulationError& e) {
     const std::string what = e.what();
@@ -235,7 +238,7 @@ TEST_F(DeltaClosedLoop, IntegratorFailureNamesTimeAndFlag) {
   LoopSettings s = delta_settings(0.01);
   s.ida.max_steps_per_call = 1;  // IDA_TOO_MUCH_WORK at the first sample
   try {
-    (void)run(Backstepping(model, reference), reference, model, s, 1.0);
+    (void)run(Backstepping(model), reference, model, s, 1.0);
     FAIL() << "expected a SimulationError";
   } catch (const daectl::sim::SimulationError& e) {
     const std::string what = e.what();

@@ -371,8 +371,8 @@ TEST(UserModels, RecordedTrajectoryHoldsEveryObservedSampleWithTheControllersTer
                                             Vector<double, 2>::Zero(), {}, s, [&](const auto& smp) {
                                               times.push_back(smp.t);
                                               positions.push_back(smp.q);
-                                              references.push_back(smp.reference(0));
-                                              errors.push_back(smp.error(0));
+                                              references.push_back(smp.control.reference(0));
+                                              errors.push_back(smp.control.error(0));
                                             });
   const auto& tr = result.trajectory;
   ASSERT_EQ(tr.size(), 16);

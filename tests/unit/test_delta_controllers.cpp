@@ -20,6 +20,7 @@
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
 #include "daectl/core/controller.hpp"
+#include "daectl/core/reference.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
@@ -48,17 +49,16 @@ using CircleReference = DeltaJointReference<Circle>;
 
 // ---- concept checks ----------------------------------------------------------------------
 
-static_assert(daectl::trajectories::JointReferenceGenerator<EightReference>);
-static_assert(daectl::trajectories::JointReferenceGenerator<CircleReference>);
-static_assert(daectl::SampledController<Backstepping<EightReference>, 6, 3, 3>);
-static_assert(daectl::ContinuousController<Backstepping<EightReference>, 6, 3, 3>);
-static_assert(daectl::SampledController<Backstepping<CircleReference>, 6, 3, 3>);
-static_assert(daectl::ContinuousController<Backstepping<CircleReference>, 6, 3, 3>);
-static_assert(daectl::SampledController<DscSmc<EightReference>, 6, 3, 3>);
-static_assert(daectl::ContinuousController<DscSmc<EightReference>, 6, 3, 3>);
-static_assert(daectl::ContinuousController<DscSmc<CircleReference>, 6, 3, 3>);
-static_assert(Backstepping<EightReference>::kNumStates == 0);
-static_assert(DscSmc<EightReference>::kNumStates == 3);
+static_assert(daectl::ReferenceGenerator<EightReference, JointReference>);
+static_assert(daectl::ReferenceGenerator<CircleReference, JointReference>);
+static_assert(daectl::FollowsReference<Backstepping>);
+static_assert(daectl::FollowsReference<DscSmc>);
+static_assert(daectl::SampledController<Backstepping, 6, 3, 3>);
+static_assert(daectl::ContinuousController<Backstepping, 6, 3, 3>);
+static_assert(daectl::SampledController<DscSmc, 6, 3, 3>);
+static_assert(daectl::ContinuousController<DscSmc, 6, 3, 3>);
+static_assert(Backstepping::kNumStates == 0);
+static_assert(DscSmc::kNumStates == 3);
 
 // ---- helpers -------------------------------------------------------------------------------
 
@@ -287,15 +287,15 @@ TEST(ControllerGains, ConstructorsValidate) {
   const DeltaRobotd robot;
   BacksteppingGains b;
   b.c1[0] = 0.0;
-  EXPECT_THROW(Backstepping(robot, EightReference(robot, FigureEight{}), b), std::invalid_argument);
+  EXPECT_THROW(Backstepping(robot, b), std::invalid_argument);
   DscSmcGains d;
   d.epsilon = 0.0;
-  EXPECT_THROW(DscSmc(robot, EightReference(robot, FigureEight{}), d), std::invalid_argument);
+  EXPECT_THROW(DscSmc(robot, d), std::invalid_argument);
 }
 
 TEST(ControllerGains, SampledStabilityRuleOfThumb) {
   const DeltaRobotd robot;
-  const DscSmc<EightReference> dsc(robot, EightReference(robot, FigureEight{}));
+  const DscSmc dsc(robot);
   // §13: Ts·max(c2 + β²/(2ε)) = 1e-3·(50.8 + 25/0.1) for the defaults; T = 5 Ts.
   EXPECT_NEAR(dsc.sampled_gain_margin(1e-3), 1e-3 * (50.8 + 250.0), 1e-12);
   EXPECT_TRUE(dsc.sampled_rule_satisfied(1e-3));
@@ -303,7 +303,7 @@ TEST(ControllerGains, SampledStabilityRuleOfThumb) {
   DscSmcGains bad;
   bad.disturbance_bound = Vector3d::Constant(10.0);
   bad.epsilon = 0.01;
-  const DscSmc<EightReference> dsc_bad(robot, EightReference(robot, FigureEight{}), bad);
+  const DscSmc dsc_bad(robot, bad);
   EXPECT_NEAR(dsc_bad.sampled_gain_margin(1e-3), 1e-3 * (50.8 + 5000.0), 1e-12);
   EXPECT_FALSE(dsc_bad.sampled_rule_satisfied(1e-3));
   EXPECT_FALSE(dsc.sampled_rule_satisfied(2e-3));  // T < 5 Ts
@@ -313,21 +313,22 @@ TEST(ControllerGains, SampledStabilityRuleOfThumb) {
 
 TEST(Backstepping, ComputeMatchesTheLawAndClosesTheErrorDynamics) {
   const DeltaRobotd robot;
-  const Backstepping<EightReference> ctrl(robot, EightReference(robot, FigureEight{}));
+  const Backstepping ctrl(robot);
+  const EightReference ref(robot, FigureEight{});
   const double t = 0.37;
-  const Vector3d theta = ctrl.reference().at(t).position + Vector3d(0.02, -0.01, 0.03);
+  const JointReference r = ref.at(t);
+  const Vector3d theta = r.position + Vector3d(0.02, -0.01, 0.03);
   const Vector3d dtheta(0.3, -0.5, 0.8);
   const Measurement y = measure(robot, theta, dtheta);
-  const Backstepping<EightReference>::Output out = ctrl.compute(t, y, {});
+  const Backstepping::Output out = ctrl.compute(t, y, {}, r);
   ASSERT_EQ(out.status, ControlStatus::kOk);
-  const daectl::controllers::BacksteppingTerms e = ctrl.tracking_error(t, y);
+  const daectl::controllers::BacksteppingTerms e = ctrl.terms(t, y, r);
   EXPECT_EIGEN_NEAR(out.u, e.u, 0.0, 0.0);
   // On the nominal plant the §12 law gives ż2 = θ̈ − α̇1 = −z1 − c2 z2 exactly.
   const Vector3d ddtheta = plant_acceleration(robot, theta, dtheta, out.u);
   const BacksteppingGains g;
   EXPECT_EIGEN_NEAR(Vector3d(ddtheta - e.dalpha1), Vector3d(-e.z1 - g.c2.cwiseProduct(e.z2)), 1e-10, 1e-10);
   // And z1, z2 follow their definitions.
-  const JointReference r = ctrl.reference().at(t);
   EXPECT_EIGEN_NEAR(e.z1, Vector3d(theta - r.position), 1e-15, 0.0);
   EXPECT_EIGEN_NEAR(e.z2, Vector3d(dtheta - r.velocity + g.c1.cwiseProduct(e.z1)), 1e-14, 0.0);
 }
@@ -336,55 +337,62 @@ TEST(Backstepping, SaturationAndFailureStatuses) {
   const DeltaRobotd robot;
   BacksteppingGains g;
   g.torque_limit = 0.5;
-  const Backstepping<EightReference> ctrl(robot, EightReference(robot, FigureEight{}), g);
-  const Vector3d theta = ctrl.reference().at(0.0).position + Vector3d(0.05, 0.05, -0.05);
+  const Backstepping ctrl(robot, g);
+  const JointReference r = EightReference(robot, FigureEight{}).at(0.0);
+  const Vector3d theta = r.position + Vector3d(0.05, 0.05, -0.05);
   const Measurement y = measure(robot, theta, Vector3d::Zero());
-  const daectl::controllers::BacksteppingTerms e = ctrl.tracking_error(0.0, y);
+  const daectl::controllers::BacksteppingTerms e = ctrl.terms(0.0, y, r);
   ASSERT_EQ(e.status, ControlStatus::kOk);
   ASSERT_GT(e.u_unsaturated.cwiseAbs().maxCoeff(), 0.5);  // the static torque alone is 2.7 N·m (§19)
   for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(e.u[i], std::clamp(e.u_unsaturated[i], -0.5, 0.5));
 
   Measurement bad = y;
   bad.v[1] = std::nan("");
-  EXPECT_EQ(ctrl.compute(0.0, bad, {}).status, ControlStatus::kNotFinite);
-  EXPECT_EIGEN_NEAR(ctrl.compute(0.0, bad, {}).u, Vector3d::Zero(), 0.0, 0.0);
+  EXPECT_EQ(ctrl.compute(0.0, bad, {}, r).status, ControlStatus::kNotFinite);
+  EXPECT_EIGEN_NEAR(ctrl.compute(0.0, bad, {}, r).u, Vector3d::Zero(), 0.0, 0.0);
 
-  const Backstepping<CircleReference> far(robot, CircleReference(robot, Circle(0.9)));
-  EXPECT_EQ(far.compute(0.0, y, {}).status, ControlStatus::kReferenceUnavailable);
+  // An unreachable path point fails in its generator, before any law sees it; a non-finite
+  // reference sample handed to the law is refused as unavailable.
+  JointReference unreachable;
+  EXPECT_NE(CircleReference(robot, Circle(0.9)).evaluate(0.0, unreachable), KinematicStatus::kOk);
+  JointReference not_finite = r;
+  not_finite.acceleration[2] = std::nan("");
+  EXPECT_EQ(ctrl.compute(0.0, y, {}, not_finite).status, ControlStatus::kReferenceUnavailable);
+  EXPECT_NE(ctrl.describe_failure(0.0, y, {}, not_finite).find("non-finite reference"), std::string::npos);
 
   // No state: advance_state has nothing that can fail (the loop still reads its status).
-  Backstepping<EightReference>::State none;
-  EXPECT_EQ(ctrl.advance_state(0.0, 1e-3, bad, none), ControlStatus::kOk);
+  Backstepping::State none;
+  EXPECT_EQ(ctrl.advance_state(0.0, 1e-3, bad, none, r), ControlStatus::kOk);
 }
 
 TEST(DscSmc, InitialStateFilterAdvanceAndDerivative) {
   const DeltaRobotd robot;
-  const DscSmc<EightReference> ctrl(robot, EightReference(robot, FigureEight{}));
+  const DscSmc ctrl(robot);
   const DscSmcGains g;
   const double t0 = 0.1;
-  const JointReference r = ctrl.reference().at(t0);
+  const JointReference r = EightReference(robot, FigureEight{}).at(t0);
   const Vector3d theta = r.position + Vector3d(0.01, -0.02, 0.015);
   const Measurement y = measure(robot, theta, Vector3d(0.1, 0.2, -0.1));
   // x_2d(t0) = α1(t0) = ẋ_ref − c1 z1 (§13), hence no filter error and ẋ_2d = 0 at t0.
-  const DscSmc<EightReference>::State x0 = ctrl.initial_state(t0, y);
+  const DscSmc::State x0 = ctrl.initial_state(t0, y, r);
   EXPECT_EIGEN_NEAR(x0, Vector3d(r.velocity - g.c1.cwiseProduct(theta - r.position)), 1e-14, 0.0);
-  EXPECT_EIGEN_NEAR(ctrl.state_derivative(t0, y, x0), Vector3d::Zero(), 1e-9, 0.0);
-  const daectl::controllers::DscSmcTerms e0 = ctrl.terms(t0, y, x0);
+  EXPECT_EIGEN_NEAR(ctrl.state_derivative(t0, y, x0, r), Vector3d::Zero(), 1e-9, 0.0);
+  const daectl::controllers::DscSmcTerms e0 = ctrl.terms(t0, y, x0, r);
   EXPECT_EIGEN_NEAR(e0.filter_error, Vector3d::Zero(), 1e-14, 0.0);
 
   // Exact advance for held α1: x − α1 scales by exp(−Ts/T).
   const Vector3d x = x0 + Vector3d(1.0, -2.0, 0.5);
   for (double Ts : {0.0, 1e-3, 0.005}) {
-    DscSmc<EightReference>::State xa = x;
-    EXPECT_EQ(ctrl.advance_state(t0, Ts, y, xa), ControlStatus::kOk);
+    DscSmc::State xa = x;
+    EXPECT_EQ(ctrl.advance_state(t0, Ts, y, xa, r), ControlStatus::kOk);
     EXPECT_EIGEN_NEAR(xa, Vector3d(x0 + (x - x0) * std::exp(-Ts / g.filter_time_constant)), 1e-14, 1e-14);
   }
-  EXPECT_EIGEN_NEAR(ctrl.state_derivative(t0, y, x), Vector3d((x0 - x) / g.filter_time_constant), 1e-9, 1e-12);
+  EXPECT_EIGEN_NEAR(ctrl.state_derivative(t0, y, x, r), Vector3d((x0 - x) / g.filter_time_constant), 1e-9, 1e-12);
 
   // σ̇ = −c2σ − ρ(σ) on the nominal plant: check through the plant acceleration.
-  const DscSmc<EightReference>::Output out = ctrl.compute(t0, y, x);
+  const DscSmc::Output out = ctrl.compute(t0, y, x, r);
   ASSERT_EQ(out.status, ControlStatus::kOk);
-  const daectl::controllers::DscSmcTerms e = ctrl.terms(t0, y, x);
+  const daectl::controllers::DscSmcTerms e = ctrl.terms(t0, y, x, r);
   const Vector3d ddtheta = plant_acceleration(robot, theta, y.v.head<3>(), out.u);
   // σ̇ = λ1 ż1 + ż2 = λ1(θ̇ − θ̇_d) + θ̈ − ẋ_2d.
   const Vector3d dsigma = g.lambda1.cwiseProduct(y.v.head<3>() - r.velocity) + ddtheta - e.dx2d;
@@ -393,11 +401,11 @@ TEST(DscSmc, InitialStateFilterAdvanceAndDerivative) {
 
   Measurement bad = y;
   bad.q[0] = std::numeric_limits<double>::infinity();
-  DscSmc<EightReference>::State xb = x;
-  EXPECT_EQ(ctrl.advance_state(t0, 1e-3, bad, xb), ControlStatus::kNotFinite);
+  DscSmc::State xb = x;
+  EXPECT_EQ(ctrl.advance_state(t0, 1e-3, bad, xb, r), ControlStatus::kNotFinite);
   EXPECT_EIGEN_NEAR(xb, x, 0.0, 0.0);
-  EXPECT_EQ(ctrl.compute(t0, bad, x).status, ControlStatus::kNotFinite);
-  EXPECT_THROW((void)ctrl.initial_state(t0, bad), std::domain_error);
+  EXPECT_EQ(ctrl.compute(t0, bad, x, r).status, ControlStatus::kNotFinite);
+  EXPECT_THROW((void)ctrl.initial_state(t0, bad, r), std::domain_error);
 }
 
 TEST(DscSmc, BoundaryLayerVariantSaturatesTheRobustTerm) {
@@ -405,11 +413,11 @@ TEST(DscSmc, BoundaryLayerVariantSaturatesTheRobustTerm) {
   DscSmcGains g;
   g.boundary_layer_sign = true;
   g.boundary_layer_width = 0.02;
-  const DscSmc<EightReference> ctrl(robot, EightReference(robot, FigureEight{}), g);
-  const JointReference r = ctrl.reference().at(0.0);
+  const DscSmc ctrl(robot, g);
+  const JointReference r = EightReference(robot, FigureEight{}).at(0.0);
   const Measurement y = measure(robot, r.position + Vector3d(0.05, 0.0005, -0.05), Vector3d::Zero());
-  const Vector3d x = ctrl.initial_state(0.0, y);
-  const daectl::controllers::DscSmcTerms e = ctrl.terms(0.0, y, x);
+  const Vector3d x = ctrl.initial_state(0.0, y, r);
+  const daectl::controllers::DscSmcTerms e = ctrl.terms(0.0, y, x, r);
   ASSERT_EQ(e.status, ControlStatus::kOk);
   for (int i = 0; i < 3; ++i) {
     EXPECT_DOUBLE_EQ(e.robust[i], g.disturbance_bound[i] * std::clamp(e.sigma[i] / 0.02, -1.0, 1.0));
@@ -426,16 +434,18 @@ struct JointState {
 
 /// ẏ of the continuous closed loop: plant (θ, θ̇) + controller state.
 template <class Controller>
-JointState closed_loop_rate(const DeltaRobotd& plant, const Controller& ctrl, double t, const JointState& s) {
+JointState closed_loop_rate(const DeltaRobotd& plant, const Controller& ctrl, const EightReference& ref, double t,
+                            const JointState& s) {
   const Measurement y = measure(plant, s.theta, s.dtheta);
+  const JointReference r = ref.at(t);
   typename Controller::State x;
   if constexpr (Controller::kNumStates == 3) x = s.x2d;
-  const typename Controller::Output out = ctrl.compute(t, y, x);
+  const typename Controller::Output out = ctrl.compute(t, y, x, r);
   EXPECT_EQ(out.status, ControlStatus::kOk) << "t = " << t;
   JointState d;
   d.theta = s.dtheta;
   d.dtheta = plant_acceleration(plant, s.theta, s.dtheta, out.u);
-  if constexpr (Controller::kNumStates == 3) d.x2d = ctrl.state_derivative(t, y, x);
+  if constexpr (Controller::kNumStates == 3) d.x2d = ctrl.state_derivative(t, y, x, r);
   return d;
 }
 
@@ -444,11 +454,12 @@ JointState axpy(const JointState& s, double h, const JointState& d) {
 }
 
 template <class Controller>
-JointState rk4_step(const DeltaRobotd& plant, const Controller& ctrl, double t, const JointState& s, double h) {
-  const JointState k1 = closed_loop_rate(plant, ctrl, t, s);
-  const JointState k2 = closed_loop_rate(plant, ctrl, t + h / 2, axpy(s, h / 2, k1));
-  const JointState k3 = closed_loop_rate(plant, ctrl, t + h / 2, axpy(s, h / 2, k2));
-  const JointState k4 = closed_loop_rate(plant, ctrl, t + h, axpy(s, h, k3));
+JointState rk4_step(const DeltaRobotd& plant, const Controller& ctrl, const EightReference& ref, double t,
+                    const JointState& s, double h) {
+  const JointState k1 = closed_loop_rate(plant, ctrl, ref, t, s);
+  const JointState k2 = closed_loop_rate(plant, ctrl, ref, t + h / 2, axpy(s, h / 2, k1));
+  const JointState k3 = closed_loop_rate(plant, ctrl, ref, t + h / 2, axpy(s, h / 2, k2));
+  const JointState k4 = closed_loop_rate(plant, ctrl, ref, t + h, axpy(s, h, k3));
   JointState out;
   out.theta = s.theta + h / 6 * (k1.theta + 2 * k2.theta + 2 * k3.theta + k4.theta);
   out.dtheta = s.dtheta + h / 6 * (k1.dtheta + 2 * k2.dtheta + 2 * k3.dtheta + k4.dtheta);
@@ -460,7 +471,7 @@ TEST(BacksteppingClosedLoop, NominalReducedModelConvergesExponentiallyWithLyapun
   const DeltaRobotd robot;
   const EightReference ref(robot, FigureEight{});
   const BacksteppingGains g;
-  const Backstepping<EightReference> ctrl(robot, ref, g);
+  const Backstepping ctrl(robot, g);
   const double dt = 1e-4;
   const int steps = 20000;  // 2 s
 
@@ -469,12 +480,12 @@ TEST(BacksteppingClosedLoop, NominalReducedModelConvergesExponentiallyWithLyapun
   std::vector<Vector3d> z1(steps + 1);
   for (int k = 0; k <= steps; ++k) {
     const double t = k * dt;
-    const daectl::controllers::BacksteppingTerms e = ctrl.tracking_error(t, measure(robot, s.theta, s.dtheta));
+    const daectl::controllers::BacksteppingTerms e = ctrl.terms(t, measure(robot, s.theta, s.dtheta), ref.at(t));
     ASSERT_EQ(e.status, ControlStatus::kOk) << "t = " << t;
     V[k] = e.lyapunov;
     Vdot[k] = e.lyapunov_rate;
     z1[k] = e.z1;
-    if (k < steps) s = rk4_step(robot, ctrl, t, s, dt);
+    if (k < steps) s = rk4_step(robot, ctrl, ref, t, s, dt);
   }
   ASSERT_GT(V[0], 1e-6);  // a genuine transient (1.4 cm offset, §16)
 
@@ -506,16 +517,16 @@ TEST(DscSmcClosedLoop, ContinuousNominalSigmaDecaysAndErrorIsSmallWithinHalfASec
   const DeltaRobotd robot;
   const EightReference ref(robot, FigureEight{});
   const DscSmcGains g;
-  const DscSmc<EightReference> ctrl(robot, ref, g);
+  const DscSmc ctrl(robot, g);
   const double dt = 1e-4;
   const int steps = 10000;  // 1 s
   const Vector3d a = g.c1 + g.lambda1;     // z1 pole: ż1 = −(c1+λ1) z1 + σ + y2 (§13)
   const Vector3d k = g.c2 + g.robust_gain();  // σ̇ = −k σ on the nominal model (§13)
 
   JointState s{small_transient_theta0(robot, FigureEight{}.evaluate(0.0)), Vector3d::Zero()};
-  s.x2d = ctrl.initial_state(0.0, measure(robot, s.theta, s.dtheta));
+  s.x2d = ctrl.initial_state(0.0, measure(robot, s.theta, s.dtheta), ref.at(0.0));
 
-  const daectl::controllers::DscSmcTerms e0 = ctrl.terms(0.0, measure(robot, s.theta, s.dtheta), s.x2d);
+  const daectl::controllers::DscSmcTerms e0 = ctrl.terms(0.0, measure(robot, s.theta, s.dtheta), s.x2d, ref.at(0.0));
   const Vector3d sigma0 = e0.sigma;
   const Vector3d z10 = e0.z1;
   ASSERT_GT(sigma0.cwiseAbs().maxCoeff(), 1e-3);
@@ -525,11 +536,11 @@ TEST(DscSmcClosedLoop, ContinuousNominalSigmaDecaysAndErrorIsSmallWithinHalfASec
   for (int n = 0; n <= steps; ++n) {
     const double t = n * dt;
     const Measurement y = measure(robot, s.theta, s.dtheta);
-    const daectl::controllers::DscSmcTerms e = ctrl.terms(t, y, s.x2d);
+    const JointReference r = ref.at(t);
+    const daectl::controllers::DscSmcTerms e = ctrl.terms(t, y, s.x2d, r);
     ASSERT_EQ(e.status, ControlStatus::kOk) << "t = " << t;
     // α̇1 = ẍ_ref − c1 (θ̇ − θ̇_d)
-    const Vector3d dalpha =
-        e.reference.acceleration - g.c1.cwiseProduct(s.dtheta - e.reference.velocity);
+    const Vector3d dalpha = r.acceleration - g.c1.cwiseProduct(s.dtheta - r.velocity);
     sup_w = sup_w.cwiseMax((e.sigma + e.filter_error).cwiseAbs());
     sup_dalpha = sup_dalpha.cwiseMax(dalpha.cwiseAbs());
     for (int i = 0; i < 3; ++i) {
@@ -545,7 +556,7 @@ TEST(DscSmcClosedLoop, ContinuousNominalSigmaDecaysAndErrorIsSmallWithinHalfASec
           << "joint " << i << ", t = " << t;
     }
     if (t >= 0.5) max_late_error = std::max(max_late_error, e.z1.cwiseAbs().maxCoeff());
-    if (n < steps) s = rk4_step(robot, ctrl, t, s, dt);
+    if (n < steps) s = rk4_step(robot, ctrl, ref, t, s, dt);
   }
   // (4) After the transient (slowest (z1, y2) mode ≈ 19 s⁻¹ for joint 3, so e^{-9.5} of the
   //     initial offset is left at 0.5 s), the residual is the filter lag z1 ≈ −T ẍ_ref/(c1+λ1)
@@ -559,7 +570,7 @@ TEST(DscSmcClosedLoop, SampledZohExactFilterAdvanceMatchesFilterOde) {
   const DeltaRobotd robot;
   const EightReference ref(robot, FigureEight{});
   const DscSmcGains g;
-  const DscSmc<EightReference> ctrl(robot, ref, g);
+  const DscSmc ctrl(robot, g);
   const double Ts = 1e-3;
   const int substeps = 10;
   const double h = Ts / substeps;
@@ -568,14 +579,15 @@ TEST(DscSmcClosedLoop, SampledZohExactFilterAdvanceMatchesFilterOde) {
 
   Vector3d theta = small_transient_theta0(robot, FigureEight{}.evaluate(0.0));
   Vector3d dtheta = Vector3d::Zero();
-  DscSmc<EightReference>::State x = ctrl.initial_state(0.0, measure(robot, theta, dtheta));
+  DscSmc::State x = ctrl.initial_state(0.0, measure(robot, theta, dtheta), ref.at(0.0));
   double max_late_error = 0.0;
   for (int n = 0; n < samples; ++n) {
     const double t = n * Ts;
     const Measurement y = measure(robot, theta, dtheta);
-    const daectl::controllers::DscSmcTerms e = ctrl.terms(t, y, x);
+    const JointReference r = ref.at(t);
+    const daectl::controllers::DscSmcTerms e = ctrl.terms(t, y, x, r);
     ASSERT_EQ(e.status, ControlStatus::kOk) << "t = " << t;
-    const DscSmc<EightReference>::Output out = ctrl.compute(t, y, x);
+    const DscSmc::Output out = ctrl.compute(t, y, x, r);
     ASSERT_EQ(out.status, ControlStatus::kOk);
     if (t >= 0.5) max_late_error = std::max(max_late_error, e.z1.cwiseAbs().maxCoeff());
 
@@ -606,7 +618,7 @@ TEST(DscSmcClosedLoop, SampledZohExactFilterAdvanceMatchesFilterOde) {
       xf += h / 6 * (q1 + 2 * q2 + 2 * q3 + q4);
     }
     const Vector3d gap = x - alpha1;
-    ASSERT_EQ(ctrl.advance_state(t, Ts, y, x), ControlStatus::kOk);
+    ASSERT_EQ(ctrl.advance_state(t, Ts, y, x, r), ControlStatus::kOk);
     // RK4 on ẋ = −(x − α1)/T has relative error ≈ (h/T)⁵/120 = 2.7e-11 per substep; 10 substeps
     // stay below 1e-9 of |x − α1|.
     ASSERT_EIGEN_NEAR(x, xf, 1e-9 * gap.cwiseAbs().maxCoeff() + 1e-13, 0.0) << "t = " << t;

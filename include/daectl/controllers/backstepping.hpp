@@ -7,8 +7,9 @@
 /// \f[
 ///   \dot x_1 = x_2,\qquad \dot x_2 = -\bar M^{-1}(\bar C x_2 + \bar g) + \bar M^{-1} u + b .
 /// \f]
-/// Law (§12), with the joint reference x_ref = θ_d(t), ẋ_ref, ẍ_ref from a
-/// `trajectories::JointReferenceGenerator` (e.g. `DeltaJointReference`):
+/// Law (§12), with the joint reference x_ref = θ_d(t), ẋ_ref, ẍ_ref: a
+/// `trajectories::JointReference` input at each sample (core/reference.hpp), e.g. from
+/// `DeltaJointReference` — the law does not own its reference:
 /// \f[
 ///   z_1 = x_1 - x_{ref},\quad \alpha_1 = \dot x_{ref} - c_1 z_1,\quad z_2 = x_2 - \alpha_1,\quad
 ///   \dot\alpha_1 = \ddot x_{ref} - c_1(x_2 - \dot x_{ref}),
@@ -45,9 +46,10 @@
 /// sinusoidal disturbance.
 ///
 /// Failures are reported, never thrown, from `compute`: kNotFinite (non-finite measurement or
-/// control), kReferenceUnavailable (reference unreachable or singular at t),
-/// kSingularConfiguration (FK of the measured θ fails or J is singular). The returned u is
-/// then zero; the caller decides what to hold.
+/// control), kReferenceUnavailable (a non-finite reference sample), kSingularConfiguration
+/// (FK of the measured θ fails or J is singular). The returned u is then zero; the caller
+/// decides what to hold. An unreachable reference never gets here: its generator fails and the
+/// simulator stops with the generator's reason.
 
 #include <algorithm>
 #include <cmath>
@@ -57,10 +59,11 @@
 #include <string>
 #include <utility>
 
-#include "daectl/controllers/delta_controller_support.hpp"
+#include "daectl/controllers/detail/delta_law_support.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
 
@@ -75,16 +78,16 @@ struct BacksteppingGains {
 
   /// Throws std::invalid_argument naming the field, the index and the value.
   void validate() const {
-    detail::require_positive_finite("BacksteppingGains.c1", c1);
-    detail::require_positive_finite("BacksteppingGains.c2", c2);
-    detail::require_torque_limit("BacksteppingGains.torque_limit", torque_limit);
+    require("BacksteppingGains.c1", c1, positive_finite);
+    require("BacksteppingGains.c2", c2, positive_finite);
+    require("BacksteppingGains.torque_limit", torque_limit, detail::is_torque_limit,
+            "positive (+inf disables saturation)");
   }
 };
 
 /// Intermediate quantities of the backstepping law at one instant (for tests and logging).
 struct BacksteppingTerms {
   ControlStatus status = ControlStatus::kOk;
-  trajectories::JointReference reference;
   Vector3d z1 = Vector3d::Zero();      ///< θ − θ_d [rad]
   Vector3d alpha1 = Vector3d::Zero();  ///< virtual control [rad/s]
   Vector3d z2 = Vector3d::Zero();      ///< θ̇ − α1 [rad/s]
@@ -95,24 +98,26 @@ struct BacksteppingTerms {
   Vector3d u = Vector3d::Zero();              ///< after saturation [N·m]
 };
 
-template <trajectories::JointReferenceGenerator Reference>
 class Backstepping {
  public:
   static constexpr int kNumStates = 0;
   using State = Vector<double, 0>;
+  using Reference = trajectories::JointReference;
   using Measurement = PlantMeasurement<models::DeltaRobotd::kNumCoordinates, models::DeltaRobotd::kNumConstraints>;
   using Output = ControlOutput<models::DeltaRobotd::kNumInputs>;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  Backstepping(const models::DeltaRobotd& controller_model, Reference reference, BacksteppingGains gains = {})
-      : model_(controller_model), reference_(std::move(reference)), gains_(gains) {
+  explicit Backstepping(const models::DeltaRobotd& controller_model, BacksteppingGains gains = {})
+      : model_(controller_model), gains_(gains) {
     gains_.validate();
   }
 
-  [[nodiscard]] State initial_state(double /*t0*/, const Measurement& /*y*/) const { return State{}; }
+  [[nodiscard]] State initial_state(double /*t0*/, const Measurement& /*y*/, const Reference& /*r*/) const {
+    return State{};
+  }
 
-  /// All terms of the law at (t, y).
-  [[nodiscard]] BacksteppingTerms terms(double t, const Measurement& y) const noexcept {
+  /// All terms of the law at (t, y) for the reference sample r.
+  [[nodiscard]] BacksteppingTerms terms(double t, const Measurement& y, const Reference& r) const noexcept {
     BacksteppingTerms out;
     const Vector3d theta = y.q.template head<3>();
     const Vector3d dtheta = y.v.template head<3>();
@@ -120,11 +125,10 @@ class Backstepping {
       out.status = ControlStatus::kNotFinite;
       return out;
     }
-    if (reference_.evaluate(t, out.reference) != KinematicStatus::kOk) {
+    if (!detail::is_finite_reference(r)) {
       out.status = ControlStatus::kReferenceUnavailable;
       return out;
     }
-    const trajectories::JointReference& r = out.reference;
     out.z1 = theta - r.position;
     out.alpha1 = r.velocity - gains_.c1.cwiseProduct(out.z1);
     out.z2 = dtheta - out.alpha1;
@@ -152,40 +156,36 @@ class Backstepping {
   }
 
   /// u per §12; zero u and a non-kOk status on failure. noexcept, allocation-free.
-  [[nodiscard]] Output compute(double t, const Measurement& y, const State& /*x*/) const noexcept {
-    const BacksteppingTerms e = terms(t, y);
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& /*x*/, const Reference& r) const noexcept {
+    const BacksteppingTerms e = terms(t, y, r);
     Output out;
     out.status = e.status;
     if (e.status == ControlStatus::kOk) out.u = e.u;
     return out;
   }
 
-  /// Tracking errors z1 = θ − θ_d and z2 = θ̇ − α1 (status as in `compute`).
-  [[nodiscard]] BacksteppingTerms tracking_error(double t, const Measurement& y) const noexcept { return terms(t, y); }
-
-  /// No internal state: nothing to advance.
   /// No state to advance: always kOk.
-  ControlStatus advance_state(double /*t*/, double /*Ts*/, const Measurement& /*y*/, State& /*x*/) const noexcept {
+  ControlStatus advance_state(double /*t*/, double /*Ts*/, const Measurement& /*y*/, State& /*x*/,
+                              const Reference& /*r*/) const noexcept {
     return ControlStatus::kOk;
   }
 
   /// No internal state: the empty derivative.
-  [[nodiscard]] State state_derivative(double /*t*/, const Measurement& /*y*/, const State& /*x*/) const noexcept {
+  [[nodiscard]] State state_derivative(double /*t*/, const Measurement& /*y*/, const State& /*x*/,
+                                       const Reference& /*r*/) const noexcept {
     return State{};
   }
 
   [[nodiscard]] const BacksteppingGains& gains() const noexcept { return gains_; }
   [[nodiscard]] const models::DeltaRobotd& model() const noexcept { return model_; }
-  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
-  /// Why `compute` failed at (t, y), for the simulator's error message (not noexcept, may allocate).
-  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/) const {
-    return detail::describe_delta_failure(reference_, model_, t, y.q.template head<3>(), y.v.template head<3>());
+  /// Why `compute` failed at (t, y, r), for the simulator's error message (not noexcept, may allocate).
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/,
+                                             const Reference& r) const {
+    return detail::describe_delta_failure(model_, t, y.q.template head<3>(), y.v.template head<3>(), r);
   }
-
 
  private:
   models::DeltaRobotd model_;
-  Reference reference_;
   BacksteppingGains gains_;
 };
 

@@ -43,7 +43,7 @@
 /// |---|---|---|
 /// | 0..2 | x_2d (filtered virtual control α1, joints 1..3) | rad/s |
 ///
-/// Sampled mode: `advance_state(t, Ts, y, x)` advances the filter exactly over one sample with
+/// Sampled mode: `advance_state(t, Ts, y, x, r)` advances the filter exactly over one sample with
 /// α1 = α1(t, y) held: x_2d ← α1 + (x_2d − α1) exp(−Ts/T). Continuous mode:
 /// `state_derivative` = (α1 − x_2d)/T.
 ///
@@ -58,6 +58,7 @@
 /// | torque_limit | +∞ (off) | N·m | [choice] §14 |
 /// | boundary_layer_width φ | 0.05 (used only if boundary_layer_sign) | rad/s | [choice] |
 ///
+/// Reference: a `trajectories::JointReference` sample r input at each call (core/reference.hpp).
 /// Measurement used: θ = y.q.head<3>(), θ̇ = y.v.head<3>() only. Failures are reported as in
 /// `Backstepping` (zero u and kNotFinite / kReferenceUnavailable / kSingularConfiguration).
 
@@ -69,10 +70,11 @@
 #include <string>
 #include <utility>
 
-#include "daectl/controllers/delta_controller_support.hpp"
+#include "daectl/controllers/detail/delta_law_support.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
 
@@ -93,14 +95,14 @@ struct DscSmcGains {
   /// Throws std::invalid_argument, e.g. "DscSmcGains.lambda1[2] = -1: must be positive and finite".
   /// boundary_layer_width is checked even when the variant is off.
   void validate() const {
-    detail::require_positive_finite("DscSmcGains.c1", c1);
-    detail::require_positive_finite("DscSmcGains.c2", c2);
-    detail::require_positive_finite("DscSmcGains.lambda1", lambda1);
-    detail::require_positive_finite("DscSmcGains.filter_time_constant", filter_time_constant);
-    detail::require_positive_finite("DscSmcGains.disturbance_bound", disturbance_bound);
-    detail::require_positive_finite("DscSmcGains.epsilon", epsilon);
-    detail::require_torque_limit("DscSmcGains.torque_limit", torque_limit);
-    detail::require_positive_finite("DscSmcGains.boundary_layer_width", boundary_layer_width);
+    require("DscSmcGains.c1", c1, positive_finite);
+    require("DscSmcGains.c2", c2, positive_finite);
+    require("DscSmcGains.lambda1", lambda1, positive_finite);
+    require("DscSmcGains.filter_time_constant", filter_time_constant, positive_finite);
+    require("DscSmcGains.disturbance_bound", disturbance_bound, positive_finite);
+    require("DscSmcGains.epsilon", epsilon, positive_finite);
+    require("DscSmcGains.torque_limit", torque_limit, detail::is_torque_limit, "positive (+inf disables saturation)");
+    require("DscSmcGains.boundary_layer_width", boundary_layer_width, positive_finite);
   }
 
   /// Per-joint robust gain near σ = 0: β_i²/(2ε), or β_i/φ for the boundary-layer variant [1/s].
@@ -113,7 +115,6 @@ struct DscSmcGains {
 /// Intermediate quantities of the DSC-SMC law at one instant (for tests and logging).
 struct DscSmcTerms {
   ControlStatus status = ControlStatus::kOk;
-  trajectories::JointReference reference;
   Vector3d z1 = Vector3d::Zero();        ///< θ − θ_d [rad]
   Vector3d alpha1 = Vector3d::Zero();    ///< ẋ_ref − c1 z1 [rad/s]
   Vector3d z2 = Vector3d::Zero();        ///< θ̇ − x_2d [rad/s]
@@ -125,25 +126,25 @@ struct DscSmcTerms {
   Vector3d u = Vector3d::Zero();              ///< after saturation [N·m]
 };
 
-template <trajectories::JointReferenceGenerator Reference>
 class DscSmc {
  public:
   static constexpr int kNumStates = 3;
   using State = Vector<double, 3>;
+  using Reference = trajectories::JointReference;
   using Measurement = PlantMeasurement<models::DeltaRobotd::kNumCoordinates, models::DeltaRobotd::kNumConstraints>;
   using Output = ControlOutput<models::DeltaRobotd::kNumInputs>;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  DscSmc(const models::DeltaRobotd& controller_model, Reference reference, DscSmcGains gains = {})
-      : model_(controller_model), reference_(std::move(reference)), gains_(gains) {
+  explicit DscSmc(const models::DeltaRobotd& controller_model, DscSmcGains gains = {})
+      : model_(controller_model), gains_(gains) {
     gains_.validate();
   }
 
   /// x_2d(t0) = α1(t0) (no initial filter error). Throws std::domain_error if the measurement
-  /// is not finite or the reference is unavailable at t0.
-  [[nodiscard]] State initial_state(double t0, const Measurement& y) const {
+  /// or the reference sample is not finite.
+  [[nodiscard]] State initial_state(double t0, const Measurement& y, const Reference& r) const {
     Vector3d alpha1;
-    const ControlStatus s = virtual_control(t0, y, alpha1);
+    const ControlStatus s = virtual_control(t0, y, r, alpha1);
     if (s != ControlStatus::kOk) {
       std::ostringstream os;
       os << "DscSmc::initial_state at t = " << t0 << " s: " << to_string(s);
@@ -152,8 +153,8 @@ class DscSmc {
     return alpha1;
   }
 
-  /// All terms of the law at (t, y, x).
-  [[nodiscard]] DscSmcTerms terms(double t, const Measurement& y, const State& x2d) const noexcept {
+  /// All terms of the law at (t, y, x) for the reference sample r.
+  [[nodiscard]] DscSmcTerms terms(double t, const Measurement& y, const State& x2d, const Reference& r) const noexcept {
     DscSmcTerms out;
     const Vector3d theta = y.q.template head<3>();
     const Vector3d dtheta = y.v.template head<3>();
@@ -161,11 +162,10 @@ class DscSmc {
       out.status = ControlStatus::kNotFinite;
       return out;
     }
-    if (reference_.evaluate(t, out.reference) != KinematicStatus::kOk) {
+    if (!detail::is_finite_reference(r)) {
       out.status = ControlStatus::kReferenceUnavailable;
       return out;
     }
-    const trajectories::JointReference& r = out.reference;
     out.z1 = theta - r.position;
     out.alpha1 = r.velocity - gains_.c1.cwiseProduct(out.z1);
     out.z2 = dtheta - x2d;
@@ -203,8 +203,8 @@ class DscSmc {
   }
 
   /// u per §13; zero u and a non-kOk status on failure. noexcept, allocation-free.
-  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
-    const DscSmcTerms e = terms(t, y, x);
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
+    const DscSmcTerms e = terms(t, y, x, r);
     Output out;
     out.status = e.status;
     if (e.status == ControlStatus::kOk) out.u = e.u;
@@ -213,9 +213,9 @@ class DscSmc {
 
   /// Exact filter advance over [t, t+Ts] with α1 = α1(t, y) held:
   /// x ← α1 + (x − α1) exp(−Ts/T). On failure x is left unchanged and the status returned.
-  ControlStatus advance_state(double t, double Ts, const Measurement& y, State& x) const noexcept {
+  ControlStatus advance_state(double t, double Ts, const Measurement& y, State& x, const Reference& r) const noexcept {
     Vector3d alpha1;
-    const ControlStatus s = virtual_control(t, y, alpha1);
+    const ControlStatus s = virtual_control(t, y, r, alpha1);
     if (s != ControlStatus::kOk) return s;
     if (!std::isfinite(Ts) || Ts < 0.0 || !x.allFinite()) return ControlStatus::kNotFinite;
     const double decay = std::exp(-Ts / gains_.filter_time_constant);
@@ -224,9 +224,10 @@ class DscSmc {
   }
 
   /// Continuous mode: ẋ_2d = (α1 − x_2d)/T; zero if α1 is unavailable (status via `compute`).
-  [[nodiscard]] State state_derivative(double t, const Measurement& y, const State& x) const noexcept {
+  [[nodiscard]] State state_derivative(double t, const Measurement& y, const State& x,
+                                       const Reference& r) const noexcept {
     Vector3d alpha1;
-    if (virtual_control(t, y, alpha1) != ControlStatus::kOk || !x.allFinite()) return State::Zero();
+    if (virtual_control(t, y, r, alpha1) != ControlStatus::kOk || !x.allFinite()) return State::Zero();
     return (alpha1 - x) / gains_.filter_time_constant;
   }
 
@@ -242,26 +243,23 @@ class DscSmc {
 
   [[nodiscard]] const DscSmcGains& gains() const noexcept { return gains_; }
   [[nodiscard]] const models::DeltaRobotd& model() const noexcept { return model_; }
-  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
-  /// Why `compute` failed at (t, y), for the simulator's error message (not noexcept, may allocate).
-  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/) const {
-    return detail::describe_delta_failure(reference_, model_, t, y.q.template head<3>(), y.v.template head<3>());
+  /// Why `compute` failed at (t, y, r), for the simulator's error message (not noexcept, may allocate).
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/,
+                                             const Reference& r) const {
+    return detail::describe_delta_failure(model_, t, y.q.template head<3>(), y.v.template head<3>(), r);
   }
-
 
  private:
   /// α1 = ẋ_ref − c1 (θ − θ_d) at (t, y).
-  ControlStatus virtual_control(double t, const Measurement& y, Vector3d& alpha1) const noexcept {
+  ControlStatus virtual_control(double t, const Measurement& y, const Reference& r, Vector3d& alpha1) const noexcept {
     const Vector3d theta = y.q.template head<3>();
     if (!std::isfinite(t) || !theta.allFinite()) return ControlStatus::kNotFinite;
-    trajectories::JointReference r;
-    if (reference_.evaluate(t, r) != KinematicStatus::kOk) return ControlStatus::kReferenceUnavailable;
+    if (!detail::is_finite_reference(r)) return ControlStatus::kReferenceUnavailable;
     alpha1 = r.velocity - gains_.c1.cwiseProduct(theta - r.position);
     return ControlStatus::kOk;
   }
 
   models::DeltaRobotd model_;
-  Reference reference_;
   DscSmcGains gains_;
 };
 

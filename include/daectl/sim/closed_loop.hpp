@@ -48,8 +48,10 @@
 #include <utility>
 #include <variant>
 
+#include "daectl/core/bound_reference.hpp"
 #include "daectl/core/constrained_model.hpp"
 #include "daectl/core/controller.hpp"
+#include "daectl/core/reference.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/sim/consistent_ic.hpp"
@@ -127,7 +129,7 @@ struct Disturbances {
 };
 
 /// What the observer sees at one output time.
-template <int N, int M, int NU, int NC, int NR = 0>
+template <int N, int M, int NU, int NC, class Reference = NoReference, class Output = ControlOutput<NU>>
 struct LoopSample {
   long index = 0;  ///< sample number k
   double t = 0.0;
@@ -136,10 +138,12 @@ struct LoopSample {
   Vector<double, NU> u;  ///< input held on [t, t + Ts)
   Vector<double, N> disturbance;
   Vector<double, NC> controller_state;
-  /// The reference and the error the controller used for this u (controllers that return
-  /// `ControlOutputWithTerms<NU, NR>`; size 0 otherwise).
-  Vector<double, NR> reference = Vector<double, NR>::Zero();
-  Vector<double, NR> error = Vector<double, NR>::Zero();
+  /// The reference sample the controller followed for this u: the generator's value at t,
+  /// evaluated once and handed to the controller (`NoReference` for a law that tracks nothing).
+  Reference reference{};
+  /// Everything `compute` returned for this u: u, the status and the terms a controller's
+  /// output type carries (e.g. `ControlOutputWithTerms`' reference and error vectors).
+  Output control{};
   double constraint_residual = 0.0;           ///< ‖g(q, t)‖∞
   double velocity_constraint_residual = 0.0;  ///< ‖G(q, t) v + ∂g/∂t‖∞
 };
@@ -152,7 +156,9 @@ struct LoopTrajectory {
   Eigen::MatrixXd lambda;         ///< m columns (model units)
   Eigen::MatrixXd u;              ///< nu columns: the input held from t on
   Eigen::MatrixXd disturbance;    ///< n columns
-  Eigen::MatrixXd reference, error;  ///< the controller's terms (0 columns if it has none)
+  /// The vector terms of a controller whose output is `ControlOutputWithTerms<NU, NR>`: NR
+  /// columns each (0 for other controllers).
+  Eigen::MatrixXd reference, error;
   Eigen::VectorXd constraint_residual, velocity_constraint_residual;
   [[nodiscard]] Eigen::Index size() const noexcept { return t.size(); }
 };
@@ -254,17 +260,28 @@ template <class Stepper>
 }
 
 /// Throws the SimulationError for a failed `compute`; a controller with the optional member
-/// `describe_failure(t, y, x) -> std::string` adds the details (e.g. the unreachable pose).
-template <class Controller, class Measurement, class State>
+/// `describe_failure(t, y, x[, r]) -> std::string` adds the details (e.g. the singular pose).
+template <class Controller, class Measurement>
 [[noreturn]] void throw_control_failure(const Controller& controller, double t, ControlStatus status,
-                                        const Measurement& y, const State& x) {
+                                        const Measurement& y, const typename Controller::State& x,
+                                        const reference_of_t<Controller>& r) {
   std::ostringstream os;
   os.precision(10);
   os << "controller failed at t = " << t << " s: " << to_string(status);
-  if constexpr (requires { { controller.describe_failure(t, y, x) } -> std::convertible_to<std::string>; }) {
-    os << ": " << controller.describe_failure(t, y, x);
-  }
+  const std::string details = describe_control_failure(controller, t, y, x, r);
+  if (!details.empty()) os << ": " << details;
   throw SimulationError(t, os.str());
+}
+
+/// Evaluates the reference at t into `out`; a SimulationError naming the time and the
+/// generator's reason if it is unavailable.
+template <class Generator, class Reference>
+void evaluate_loop_reference(const Generator& generator, double t, Reference& out) {
+  const KinematicStatus status = evaluate_reference(generator, t, out);
+  if (status != KinematicStatus::kOk) {
+    throw SimulationError(t, "reference unavailable at t = " + format_number(t) +
+                                 " s: " + describe_reference_failure(generator, t, status));
+  }
 }
 
 /// Shifts the stepper's BDF history across a jump of the applied generalized force at t
@@ -317,7 +334,7 @@ void shift_history_across_jump(Stepper& stepper, const Model& plant, double t, F
 /// Errors: `SimulationError` (time and reason) when the controller or IDA fails, after which
 /// the loop refuses to go on (`std::logic_error`); `ConsistencyError` for a start that is not
 /// consistent; `std::invalid_argument` for invalid settings, at construction.
-template <ConstrainedModel Model, class Controller>
+template <ConstrainedModel Model, class Controller, class Generator = NoReferenceGenerator>
 class ClosedLoop {
  public:
   static constexpr int n = Model::kNumCoordinates;
@@ -325,17 +342,37 @@ class ClosedLoop {
   static constexpr int nu = Model::kNumInputs;
   static constexpr int nc = Controller::kNumStates;
   static_assert(SampledController<Controller, n, m, nu>, "the controller must satisfy daectl::SampledController");
+  /// The reference sample the controller follows (`NoReference` if it follows none).
+  using Reference = reference_of_t<Controller>;
+  static_assert(!(FollowsReference<Controller> && std::is_same_v<Generator, NoReferenceGenerator>),
+                "this controller follows a reference: pass its generator, ClosedLoop(plant, controller, reference, "
+                "settings[, disturbances])");
+  static_assert(FollowsReference<Controller> || std::is_same_v<Generator, NoReferenceGenerator>,
+                "this controller follows no reference: construct the loop without a generator");
+  static_assert(std::is_same_v<Generator, NoReferenceGenerator> || ReferenceGenerator<Generator, Reference>,
+                "the generator must produce the controller's Reference (daectl::ReferenceGenerator)");
+  /// What the controller's `compute` returns (logged whole in `Sample::control`).
+  using Output = std::remove_cvref_t<decltype(compute_control(
+      std::declval<const Controller&>(), 0.0, std::declval<const PlantMeasurement<n, m>&>(),
+      std::declval<const typename Controller::State&>(), std::declval<const Reference&>()))>;
   static constexpr int nr = control_terms_size<Controller, n, m>();
   /// Whether this controller can run inside the residual (`ControllerMode::kContinuous`).
   static constexpr bool kCanRunContinuous = ContinuousController<Controller, n, m, nu>;
 
-  using Sample = LoopSample<n, m, nu, nc, nr>;
+  using Sample = LoopSample<n, m, nu, nc, Reference, Output>;
   using Coordinates = Vector<double, n>;
 
+  /// A loop of a controller that follows no reference.
   ClosedLoop(Model plant, Controller controller, const LoopSettings& settings,
+             Disturbances<n> disturbances = Disturbances<n>{})
+      : ClosedLoop(std::move(plant), std::move(controller), Generator{}, settings, std::move(disturbances)) {}
+
+  /// A loop whose controller follows the samples of `reference` (evaluated once per sample).
+  ClosedLoop(Model plant, Controller controller, Generator reference, const LoopSettings& settings,
              Disturbances<n> disturbances = Disturbances<n>{})
       : plant_(std::move(plant)),
         controller_(std::move(controller)),
+        generator_(std::move(reference)),
         settings_(settings),
         disturbances_(std::move(disturbances)) {
     settings_.validate();
@@ -418,6 +455,8 @@ class ClosedLoop {
   [[nodiscard]] long num_samples() const noexcept { return num_samples_; }
   [[nodiscard]] double time() const noexcept { return sample_.t; }
   [[nodiscard]] const LoopSettings& settings() const noexcept { return settings_; }
+  [[nodiscard]] const Controller& controller() const noexcept { return controller_; }
+  [[nodiscard]] const Generator& reference_generator() const noexcept { return generator_; }
 
   /// The current sample (after `initialize`).
   [[nodiscard]] const Sample& sample() const {
@@ -469,12 +508,25 @@ class ClosedLoop {
     IdaStepper<System> stepper;
     typename System::StateVector y, yp;  ///< consistent values at the start and at re-initializations
     typename System::Measurement measurement;  ///< what the controller read at the current sample
+    Reference reference{};                     ///< the reference it followed there
     Vector<double, nc> controller_state;
+  };
+
+  /// The law inside the residual: the controller, fused with its generator if it follows one.
+  template <class C, bool = FollowsReference<C>>
+  struct ContinuousLaw {
+    using type = C;
+    static const C& make(const C& c, const Generator&) { return c; }
+  };
+  template <class C>
+  struct ContinuousLaw<C, true> {
+    using type = BoundReference<C, Generator>;
+    static type make(const C& c, const Generator& g) { return type(c, g); }
   };
 
   template <class C>
   struct ContinuousEngine {
-    using System = GglSystem<Model, C>;
+    using System = GglSystem<Model, typename ContinuousLaw<C>::type>;
     ContinuousEngine(System system, const IdaSettings& ida) : stepper(std::move(system), ida) {}
     IdaStepper<System> stepper;
     typename System::StateVector y, yp;
@@ -520,7 +572,9 @@ class ClosedLoop {
     system.set_smooth_disturbance(disturbances_.smooth);
     typename System::StateVector y, yp;
     consistent_state(system, t0, q0, v0, Vector<double, 0>{}, y, yp);
-    const Vector<double, nc> xc = controller_.initial_state(t0, System::measurement(y));
+    Reference r0{};
+    detail::evaluate_loop_reference(generator_, t0, r0);
+    const Vector<double, nc> xc = controller_initial_state(controller_, t0, System::measurement(y), r0);
     sampled_.emplace(std::move(system), settings_.ida);
     sampled_->y = y;
     sampled_->yp = yp;
@@ -532,8 +586,8 @@ class ClosedLoop {
     SampledEngine& e = *sampled_;
     const double tk = sample_time(index_);
     integrate_one_period(e.stepper);
-    const ControlStatus status =
-        advance_controller_state(controller_, tk, settings_.sample_period, e.measurement, e.controller_state);
+    const ControlStatus status = advance_controller_state(controller_, tk, settings_.sample_period, e.measurement,
+                                                          e.controller_state, e.reference);
     if (status != ControlStatus::kOk) {
       throw SimulationError(tk, "controller failed at t = " + format_number(tk) + " s: advance_state reports " +
                                     std::string(to_string(status)));
@@ -555,6 +609,8 @@ class ClosedLoop {
     const Coordinates v = y_k.template segment<n>(System::kV);
     e.measurement = System::measurement(y_k);
     typename System::Measurement& meas = e.measurement;
+    detail::evaluate_loop_reference(generator_, tk, e.reference);
+    const Reference& r = e.reference;
     const Vector<double, nc>& xc = e.controller_state;
     System& sys = e.stepper.system();
     const Vector<double, nu> u_before = sys.held_input();
@@ -567,15 +623,15 @@ class ClosedLoop {
       const bool converged = solve_multiplier_loop(meas.lambda, [&](const Vector<double, m>& trial) {
         typename System::Measurement mt = meas;
         mt.lambda = trial;
-        const Coordinates f = plant_.input_matrix(q) * controller_.compute(tk, mt, xc).u + d_now;
+        const Coordinates f = plant_.input_matrix(q) * compute_control(controller_, tk, mt, xc, r).u + d_now;
         return Vector<double, m>(kkt.solve(plant_, q, v, f).template tail<m>());
       });
       if (!converged || !kkt.ok) {
         throw SimulationError(tk, "the contact-force/control loop did not converge at t = " + format_number(tk) + " s");
       }
     }
-    const auto control = controller_.compute(tk, meas, xc);
-    if (control.status != ControlStatus::kOk) detail::throw_control_failure(controller_, tk, control.status, meas, xc);
+    const Output control = compute_control(controller_, tk, meas, xc, r);
+    if (control.status != ControlStatus::kOk) detail::throw_control_failure(controller_, tk, control.status, meas, xc, r);
     if (!control.u.allFinite()) {
       throw SimulationError(tk, "controller failed at t = " + format_number(tk) + " s: compute returned status ok but a "
                                 "non-finite input u = " + format_vector(control.u) + " at q = " + format_vector(meas.q) +
@@ -606,7 +662,7 @@ class ClosedLoop {
         throw SimulationError(tk, "IDAReInit failed at t = " + format_number(tk) + " s");
       }
     }
-    record_sample(sys, e.stepper.y(), k, control, xc);
+    record_sample(sys, e.stepper.y(), k, control, xc, r);
   }
 
   // ---- continuous controller --------------------------------------------------------------
@@ -614,7 +670,7 @@ class ClosedLoop {
     using Engine = ContinuousEngine<Controller>;
     using System = typename Engine::System;
     const double t0 = settings_.start_time;
-    System system(plant_, controller_);
+    System system(plant_, ContinuousLaw<Controller>::make(controller_, generator_));
     system.set_smooth_disturbance(disturbances_.smooth);
     typename System::StateVector y, yp;
     {
@@ -622,7 +678,9 @@ class ClosedLoop {
       GglSystem<Model> probe(plant_);
       typename GglSystem<Model>::StateVector yq, ypq;
       consistent_state(probe, t0, q0, v0, Vector<double, 0>{}, yq, ypq);
-      const Vector<double, nc> xc0 = controller_.initial_state(t0, GglSystem<Model>::measurement(yq));
+      Reference r0{};
+      detail::evaluate_loop_reference(generator_, t0, r0);
+      const Vector<double, nc> xc0 = controller_initial_state(controller_, t0, GglSystem<Model>::measurement(yq), r0);
       if (has_noise_) system.set_held_force(disturbances_.noise.draw());
       consistent_state(system, t0, q0, v0, xc0, y, yp);
     }
@@ -638,7 +696,21 @@ class ClosedLoop {
   }
 
   void step_continuous() {
-    integrate_one_period(continuous_->stepper);
+    try {
+      integrate_one_period(continuous_->stepper);
+    } catch (const SimulationError& e) {
+      // The law ran inside the residual; name the generator's reason if it was the reference.
+      const auto& sys = continuous_->stepper.system();
+      Reference r{};
+      const double tf = sys.last_failure_time();
+      const KinematicStatus status = sys.last_failure() == ResidualFailure::kControllerStatus &&
+                                             sys.last_control_status() == ControlStatus::kReferenceUnavailable
+                                         ? evaluate_reference(generator_, tf, r)
+                                         : KinematicStatus::kOk;
+      if (status == KinematicStatus::kOk) throw;
+      throw SimulationError(e.time(), std::string(e.what()) + "; reference unavailable at t = " + format_number(tf) +
+                                          " s: " + describe_reference_failure(generator_, tf, status));
+    }
     ++result_.samples;
     ++index_;
     arrive_continuous(index_);
@@ -681,11 +753,13 @@ class ClosedLoop {
     }
     const auto& y_now = e.stepper.y();
     const Vector<double, nc> xc = y_now.template segment<nc>(System::kXc);
-    const auto control = controller_.compute(tk, System::measurement(y_now), xc);
+    Reference r{};
+    detail::evaluate_loop_reference(generator_, tk, r);
+    const Output control = compute_control(controller_, tk, System::measurement(y_now), xc, r);
     if (control.status != ControlStatus::kOk) {
-      detail::throw_control_failure(controller_, tk, control.status, System::measurement(y_now), xc);
+      detail::throw_control_failure(controller_, tk, control.status, System::measurement(y_now), xc, r);
     }
-    record_sample(sys, y_now, k, control, xc);
+    record_sample(sys, y_now, k, control, xc, r);
   }
 
   // ---- shared -----------------------------------------------------------------------------
@@ -727,8 +801,9 @@ class ClosedLoop {
   }
 
   /// Makes sample k the current one, tracks the residuals and records it if it is an output.
-  template <class System, class State, class Control>
-  void record_sample(const System& system, const State& y, long k, const Control& control, const Vector<double, nc>& xc) {
+  template <class System, class State>
+  void record_sample(const System& system, const State& y, long k, const Output& control, const Vector<double, nc>& xc,
+                     const Reference& reference) {
     Sample& s = sample_;
     s.index = k;
     s.t = sample_time(k);
@@ -736,10 +811,8 @@ class ClosedLoop {
     s.v = y.template segment<n>(n);
     s.lambda = y.template segment<m>(2 * n);
     s.u = control.u;
-    if constexpr (nr > 0) {
-      s.reference = control.reference;
-      s.error = control.error;
-    }
+    s.control = control;
+    s.reference = reference;
     s.disturbance = system.disturbance(s.t);
     s.controller_state = xc;
     s.constraint_residual = system.constraint_residual(s.t, y);
@@ -757,8 +830,10 @@ class ClosedLoop {
       tr.lambda.row(recorded_) = s.lambda.transpose();
       tr.u.row(recorded_) = s.u.transpose();
       tr.disturbance.row(recorded_) = s.disturbance.transpose();
-      tr.reference.row(recorded_) = s.reference.transpose();
-      tr.error.row(recorded_) = s.error.transpose();
+      if constexpr (nr > 0) {
+        tr.reference.row(recorded_) = s.control.reference.transpose();
+        tr.error.row(recorded_) = s.control.error.transpose();
+      }
       tr.constraint_residual(recorded_) = s.constraint_residual;
       tr.velocity_constraint_residual(recorded_) = s.velocity_constraint_residual;
       ++recorded_;
@@ -787,6 +862,7 @@ class ClosedLoop {
 
   Model plant_;
   Controller controller_;
+  Generator generator_;
   LoopSettings settings_;
   Disturbances<n> disturbances_;
   long num_samples_ = 0;
@@ -812,6 +888,23 @@ LoopResult simulate(const Model& plant, const Controller& controller, const Vect
   static_assert(check_constrained_model<Model>(), "the plant must satisfy daectl::ConstrainedModel");
   if constexpr (ConstrainedModel<Model>) {
     ClosedLoop<Model, Controller> loop(plant, controller, settings, std::move(disturbances));
+    loop.initialize(q0, v0);
+    return loop.run(std::forward<Observer>(observer));
+  } else {
+    return {};
+  }
+}
+
+/// The same for a controller that follows the samples of `reference`.
+template <class Model, class Controller, class Generator, class Observer>
+  requires FollowsReference<Controller>
+LoopResult simulate(const Model& plant, const Controller& controller, const Generator& reference,
+                    const Vector<double, Model::kNumCoordinates>& q0, const Vector<double, Model::kNumCoordinates>& v0,
+                    Disturbances<Model::kNumCoordinates> disturbances, const LoopSettings& settings,
+                    Observer&& observer) {
+  static_assert(check_constrained_model<Model>(), "the plant must satisfy daectl::ConstrainedModel");
+  if constexpr (ConstrainedModel<Model>) {
+    ClosedLoop<Model, Controller, Generator> loop(plant, controller, reference, settings, std::move(disturbances));
     loop.initialize(q0, v0);
     return loop.run(std::forward<Observer>(observer));
   } else {

@@ -20,9 +20,10 @@
 /// | `cartesian` | (P_d, Ṗ_d, P̈_d) it came from | m, m/s, m/s² |
 ///
 /// `evaluate` is `noexcept` and allocation-free and reports failures as a `KinematicStatus`
-/// (unreachable pose, serial or parallel singularity, non-finite value). `at` is the
-/// throwing convenience for set-up code and tests; its message names t, the pose, the leg
-/// and the reason.
+/// (unreachable pose, serial or parallel singularity, non-finite value): it is a
+/// `ReferenceGenerator<JointReference>` (core/reference.hpp) for the Delta controllers.
+/// `describe_failure(t)` says why it fails at t (time, pose, leg, reason); `at` is the throwing
+/// convenience for set-up code and tests.
 
 #include <array>
 #include <cmath>
@@ -45,12 +46,6 @@ struct JointReference {
   Vector3d velocity = Vector3d::Zero();      ///< θ̇_d [rad/s]
   Vector3d acceleration = Vector3d::Zero();  ///< θ̈_d [rad/s²]
   CartesianSample cartesian;                 ///< P_d, Ṗ_d, P̈_d [m, m/s, m/s²]
-};
-
-/// A joint-reference generator as the Delta controllers use it.
-template <class R>
-concept JointReferenceGenerator = requires(const R& r, double t, JointReference& out) {
-  { r.evaluate(t, out) } noexcept -> std::same_as<KinematicStatus>;
 };
 
 /// Joint-space reference of a Delta robot following the Cartesian path `Path`.
@@ -81,30 +76,39 @@ class DeltaJointReference {
     const KinematicStatus status = evaluate(t, out);
     if (status != KinematicStatus::kOk) {
       std::ostringstream os;
-      const Vector3d& p = out.cartesian.position;
       os << (status == KinematicStatus::kUnreachable ? "reference unreachable" : "reference unavailable")
-         << " at t = " << t << " s: P = (" << p.x() << ", " << p.y() << ", " << p.z()
-         << ") m";
-      // Prefer the model's own per-leg diagnosis (names the leg and the reason); fall back to
-      // the closed-form reachability test of §7.1 and the status.
-      std::string detail_text;
-      try {
-        (void)model_.inverse_kinematics(p);
-      } catch (const std::domain_error& e) {
-        const std::string what = e.what();
-        const std::size_t pos = what.find("leg ");
-        if (pos != std::string::npos) detail_text = ", " + what.substr(pos);
-      }
-      if (detail_text.empty()) {
-        const int leg = failing_leg(p);
-        if (leg > 0) os << ", leg " << leg;
-        os << ": " << to_string(status);
-      } else {
-        os << detail_text;
-      }
+         << " at t = " << t << " s: " << describe_failure(t);
       throw std::domain_error(os.str());
     }
     return out;
+  }
+
+  /// Why `evaluate` fails at t, e.g. "P = (0.9, 0, -0.7) m, leg 2: unreachable" (the model's
+  /// own per-leg diagnosis where it has one, else the closed-form reachability test of §7.1 and
+  /// the status); "ok" where it does not fail.
+  [[nodiscard]] std::string describe_failure(double t) const {
+    JointReference out;
+    const KinematicStatus status = evaluate(t, out);
+    if (status == KinematicStatus::kOk) return std::string(to_string(status));
+    std::ostringstream os;
+    const Vector3d& p = out.cartesian.position;
+    os << "P = (" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
+    std::string detail_text;
+    try {
+      (void)model_.inverse_kinematics(p);
+    } catch (const std::domain_error& e) {
+      const std::string what = e.what();
+      const std::size_t pos = what.find("leg ");
+      if (pos != std::string::npos) detail_text = ", " + what.substr(pos);
+    }
+    if (detail_text.empty()) {
+      const int leg = failing_leg(p);
+      if (leg > 0) os << ", leg " << leg;
+      os << ": " << to_string(status);
+    } else {
+      os << detail_text;
+    }
+    return os.str();
   }
 
   [[nodiscard]] const models::DeltaRobotd& model() const noexcept { return model_; }
