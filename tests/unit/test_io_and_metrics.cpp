@@ -1,4 +1,5 @@
-// CSV writer (never a silently truncated file), disturbances (seeded, held, smooth) and the
+// CSV writer (never a silently truncated file), the per-sample schema (header and rows from one
+// list), disturbances (seeded, held, smooth) and the
 // metric accumulators of the examples.
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "daectl/io/csv_writer.hpp"
+#include "daectl/io/sample_schema.hpp"
 #include "daectl/core/disturbance.hpp"
 #include "daectl/sim/metrics.hpp"
 #include "tests/support/eigen_testing.hpp"
@@ -77,6 +79,46 @@ TEST(CsvWriter, RejectsWrongRowWidthAndUnwritablePaths) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("missing_dir"), std::string::npos) << e.what();
   }
+}
+
+struct Record {
+  double t = 0.0;
+  daectl::Vector3d q = daectl::Vector3d::Zero();
+};
+
+daectl::io::SampleSchema<Record> record_schema() {
+  daectl::io::SampleSchema<Record> schema;
+  schema.add("t_s", [](const Record& r) { return r.t; })
+      .add_indexed("theta", 3, "_rad", [](const Record& r, int i) { return r.q(i); })
+      .add("theta_norm_rad", [](const Record& r) { return r.q.norm(); });
+  return schema;
+}
+
+TEST(SampleSchema, HeaderAndRowsComeFromTheSameDeclaration) {
+  const daectl::io::SampleSchema<Record> schema = record_schema();
+  EXPECT_EQ(schema.names(), (std::vector<std::string>{"t_s", "theta1_rad", "theta2_rad", "theta3_rad", "theta_norm_rad"}));
+  const fs::path path = scratch_dir("schema") / "run.csv";
+  daectl::io::SampleCsvWriter<Record> csv(path.string(), schema);
+  csv.write({0.5, daectl::Vector3d(1.0, -2.0, 2.0)});
+  csv.write({1.0, daectl::Vector3d(0.25, 0.0, 1.0 / 3.0)});
+  csv.commit();
+  EXPECT_EQ(read_file(path),
+            "t_s,theta1_rad,theta2_rad,theta3_rad,theta_norm_rad\n"
+            "0.5,1,-2,2,3\n"
+            "1,0.25,0,0.33333333333333331,0.41666666666666669\n");  // |(1/4, 0, 1/3)| = 5/12
+}
+
+TEST(SampleSchema, RefusesEmptyRepeatedOrSeparatorNamesAndWrongRows) {
+  daectl::io::SampleSchema<Record> schema = record_schema();
+  auto t = [](const Record& r) { return r.t; };
+  EXPECT_THROW(schema.add("theta2_rad", t), std::invalid_argument);  // declared by add_indexed
+  EXPECT_THROW(schema.add("", t), std::invalid_argument);
+  EXPECT_THROW(schema.add("a,b", t), std::invalid_argument);
+  EXPECT_THROW(schema.add("t2_s", nullptr), std::invalid_argument);
+  EXPECT_THROW(schema.add_indexed("u", 0, "_N", [](const Record&, int) { return 0.0; }), std::invalid_argument);
+  std::vector<double> row(schema.size() - 1);
+  EXPECT_THROW(schema.fill(Record{}, row), std::invalid_argument);
+  EXPECT_EQ(schema.size(), 5u);  // nothing was added by the refused calls
 }
 
 TEST(WhiteNoise, IsReproducibleForASeedAndHasTheRequestedSpread) {
