@@ -1,5 +1,5 @@
 // The Delta robot tracking its reference under backstepping (docs/theory/delta-robot.md §12); writes delta_backstepping.csv
-// and prints the metrics.
+// and delta_backstepping_metrics.csv and prints the metrics.
 #include <iostream>
 
 #include "common/program.hpp"
@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   using namespace daectl;
   examples::DeltaOptions options;
-  examples::OptionParser parser("delta_backstepping", "Simulates the Delta robot under backstepping (docs/theory/delta-robot.md §12)\nand writes delta_backstepping.csv to --out.");
+  examples::OptionParser parser("delta_backstepping", "Simulates the Delta robot under backstepping (docs/theory/delta-robot.md §12)\nand writes delta_backstepping.csv and delta_backstepping_metrics.csv to --out.");
   options.register_options(parser);
   parser.parse_or_exit(argc, argv);
   options.validate_or_exit(parser);
@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     const controllers::Backstepping controller(setup.controller_model, gains);
     const examples::DeltaMetrics m = examples::run_delta("backstepping", "delta_backstepping", controller, setup, options);
     examples::print_delta_table(std::cout, {m}, options);
-    std::cout << "\nwrote " << options.out << "/delta_backstepping.csv\n";
+    examples::write_delta_metrics_csv((std::filesystem::path(options.out) / "delta_backstepping_metrics.csv").string(), {m});
+    std::cout << "\nwrote " << options.out << "/delta_backstepping{,_metrics}.csv\n";
   });
 }

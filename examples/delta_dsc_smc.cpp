@@ -1,5 +1,5 @@
 // The Delta robot tracking its reference under dynamic-surface sliding-mode control (docs/theory/delta-robot.md §13); writes delta_dsc_smc.csv
-// and prints the metrics.
+// and delta_dsc_smc_metrics.csv and prints the metrics.
 #include <iostream>
 
 #include "common/program.hpp"
@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   using namespace daectl;
   examples::DeltaOptions options;
-  examples::OptionParser parser("delta_dsc_smc", "Simulates the Delta robot under dynamic-surface sliding-mode control (docs/theory/delta-robot.md §13)\nand writes delta_dsc_smc.csv to --out.");
+  examples::OptionParser parser("delta_dsc_smc", "Simulates the Delta robot under dynamic-surface sliding-mode control (docs/theory/delta-robot.md §13)\nand writes delta_dsc_smc.csv and delta_dsc_smc_metrics.csv to --out.");
   options.register_options(parser);
   parser.parse_or_exit(argc, argv);
   options.validate_or_exit(parser);
@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     const controllers::DscSmc controller(setup.controller_model, gains);
     const examples::DeltaMetrics m = examples::run_delta("dsc_smc", "delta_dsc_smc", controller, setup, options);
     examples::print_delta_table(std::cout, {m}, options);
-    std::cout << "\nwrote " << options.out << "/delta_dsc_smc.csv\n";
+    examples::write_delta_metrics_csv((std::filesystem::path(options.out) / "delta_dsc_smc_metrics.csv").string(), {m});
+    std::cout << "\nwrote " << options.out << "/delta_dsc_smc{,_metrics}.csv\n";
   });
 }

@@ -18,7 +18,7 @@
 #include "common/cli.hpp"
 #include "common/metrics_table.hpp"
 #include "common/program.hpp"
-#include "daectl/io/csv_writer.hpp"
+#include "daectl/io/sample_schema.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/sim/metrics.hpp"
@@ -175,15 +175,31 @@ inline DeltaSetup make_delta_setup(const DeltaOptions& o) {
   return DeltaSetup{nominal, plant, reference, s0};
 }
 
-/// The Delta CSV's columns (docs/examples.md, "Delta CSV columns"); with a torque limit a last
-/// column `u_limit` [N·m] carries it, so that scripts/plot.py draws it.
-inline std::vector<std::string> delta_csv_columns(bool with_torque_limit) {
-  std::vector<std::string> columns = {
-      "t",       "theta1", "theta2", "theta3", "dtheta1", "dtheta2", "dtheta3", "x",       "y",
-      "z",       "dx",     "dy",     "dz",     "theta_d1", "theta_d2", "theta_d3", "x_d",   "y_d",
-      "z_d",     "u1",     "u2",     "u3",     "lambda1", "lambda2", "lambda3", "constraint_residual"};
-  if (with_torque_limit) columns.push_back("u_limit");
-  return columns;
+/// The Delta CSV (docs/examples.md, "Delta CSV columns"), each column declared once with what
+/// it reads of a loop sample: the state s = [θ; P], ṡ = [θ̇; Ṗ], the reference the controller
+/// followed, u held from t on, λ, the residual; with a torque limit a last column `u_limit`
+/// [N·m] carries it, so that scripts/plot.py draws it.
+template <class Sample>
+io::SampleSchema<Sample> delta_csv_schema(double torque_limit) {
+  io::SampleSchema<Sample> c;
+  auto xyz = [&c](const char* prefix, const char* suffix, auto read) {
+    const char* axes[] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      c.add(std::string(prefix) + axes[i] + suffix, [read, i](const Sample& s) { return read(s, i); });
+    }
+  };
+  c.add("t", [](const Sample& s) { return s.t; });
+  c.add_indexed("theta", 3, "", [](const Sample& s, int i) { return s.q(i); });
+  c.add_indexed("dtheta", 3, "", [](const Sample& s, int i) { return s.v(i); });
+  xyz("", "", [](const Sample& s, int i) { return s.q(3 + i); });
+  xyz("d", "", [](const Sample& s, int i) { return s.v(3 + i); });
+  c.add_indexed("theta_d", 3, "", [](const Sample& s, int i) { return s.reference.position(i); });
+  xyz("", "_d", [](const Sample& s, int i) { return s.reference.cartesian.position(i); });
+  c.add_indexed("u", 3, "", [](const Sample& s, int i) { return s.u(i); });
+  c.add_indexed("lambda", 3, "", [](const Sample& s, int i) { return s.lambda(i); });
+  c.add("constraint_residual", [](const Sample& s) { return s.constraint_residual; });
+  if (torque_limit > 0.0) c.add("u_limit", [torque_limit](const Sample&) { return torque_limit; });
+  return c;
 }
 
 struct DeltaMetrics {
@@ -205,17 +221,16 @@ struct DeltaMetrics {
 template <class Controller>
 DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, const Controller& controller,
                        const DeltaSetup& setup, const DeltaOptions& o) {
+  using Sample = typename sim::ClosedLoop<models::DeltaRobotd, Controller, DeltaReference>::Sample;
   const std::string path = (std::filesystem::path(o.out) / (file_stem + ".csv")).string();
-  const bool with_limit = o.torque_limit > 0.0;
-  io::CsvWriter csv(path, delta_csv_columns(with_limit));
+  io::SampleCsvWriter<Sample> csv(path, delta_csv_schema<Sample>(o.torque_limit));
   const sim::LoopSettings settings = o.loop_settings();
   const double t_transient = settings.start_time + o.transient;
   sim::RmsMax joint_after, cart_after, joint_all, torque;
   sim::SettlingTime settling(o.settle_band, settings.start_time);
   sim::TotalVariation<3> variation;
-  std::vector<double> row(delta_csv_columns(with_limit).size());
 
-  auto observer = [&](const auto& s) {
+  auto observer = [&](const Sample& s) {
     const trajectories::JointReference& ref = s.reference;  // the sample the controller followed
     const Vector3d joint_error = s.q.template head<3>() - ref.position;
     const Vector3d cart_error = s.q.template tail<3>() - ref.cartesian.position;
@@ -228,21 +243,8 @@ DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, co
     }
     for (int i = 0; i < 3; ++i) torque.add(s.u(i));
     variation.add(s.t, s.u);
-    // columns: t, θ, θ̇, P, Ṗ (the state is s = [θ; P], ṡ = [θ̇; Ṗ]), references, u, λ, residual
-    std::size_t c = 0;
-    row[c++] = s.t;
-    for (int i = 0; i < 3; ++i) row[c++] = s.q(i);
-    for (int i = 0; i < 3; ++i) row[c++] = s.v(i);
-    for (int i = 3; i < 6; ++i) row[c++] = s.q(i);
-    for (int i = 3; i < 6; ++i) row[c++] = s.v(i);
-    for (int i = 0; i < 3; ++i) row[c++] = ref.position(i);
-    for (int i = 0; i < 3; ++i) row[c++] = ref.cartesian.position(i);
-    for (int i = 0; i < 3; ++i) row[c++] = s.u(i);
-    for (int i = 0; i < 3; ++i) row[c++] = s.lambda(i);
-    row[c++] = s.constraint_residual;
-    if (with_limit) row[c++] = o.torque_limit;
     const bool last = s.t >= settings.start_time + o.duration - 0.5 * o.sample_period;
-    if (static_cast<std::uint64_t>(s.index) % o.output_every == 0 || last) csv.write_row(row);
+    if (static_cast<std::uint64_t>(s.index) % o.output_every == 0 || last) csv.write(s);
   };
 
   const sim::LoopResult result =

@@ -165,6 +165,7 @@ TEST(SinusoidalDisturbance, SumsItsTerms) {
 
 TEST(Metrics, RmsMaxSettlingAndTotalVariation) {
   daectl::sim::RmsMax r;
+  EXPECT_TRUE(std::isnan(r.rms()) && std::isnan(r.max())) << "an empty window has no value, not 0";
   r.add(3.0);
   r.add(-4.0);
   EXPECT_DOUBLE_EQ(r.rms(), std::sqrt(12.5));

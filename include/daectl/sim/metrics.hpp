@@ -2,7 +2,7 @@
 /// \file
 /// Accumulators for closed-loop metrics (docs/examples.md, section "Metrics", defines each one).
 ///
-/// - `RmsMax`: root-mean-square and maximum of |x| over the accepted samples.
+/// - `RmsMax`: root-mean-square and maximum of |x| over the accepted samples (NaN if none).
 /// - `SettlingTime`: the first time after which a signal stays inside a band until the end
 ///   (the time of the last violation plus one sample, or the start if it never left the band).
 /// - `TotalVariation<N>`: Σ_k ‖u_k − u_{k−1}‖₁ and, divided by the elapsed time, the
@@ -26,8 +26,15 @@ class RmsMax {
     ++count_;
     if (!std::isfinite(x)) finite_ = false;
   }
-  [[nodiscard]] double rms() const noexcept { return count_ ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : 0.0; }
-  [[nodiscard]] double max() const noexcept { return finite_ ? max_ : std::numeric_limits<double>::infinity(); }
+  /// NaN over an empty window (no sample accepted): there is no value to report, and 0 would
+  /// read as perfect tracking.
+  [[nodiscard]] double rms() const noexcept {
+    return count_ ? std::sqrt(sum_sq_ / static_cast<double>(count_)) : std::numeric_limits<double>::quiet_NaN();
+  }
+  [[nodiscard]] double max() const noexcept {
+    if (count_ == 0) return std::numeric_limits<double>::quiet_NaN();
+    return finite_ ? max_ : std::numeric_limits<double>::infinity();
+  }
   [[nodiscard]] long count() const noexcept { return count_; }
 
  private:
