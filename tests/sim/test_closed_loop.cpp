@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "daectl/sim/closed_loop.hpp"
 #include "tests/models/point_on_circle.hpp"
@@ -199,6 +200,27 @@ TEST(ClosedLoop, ContinuousModeNeedsAStateDerivative) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("state_derivative"), std::string::npos) << e.what();
   }
+}
+
+TEST(ClosedLoop, ASampleCountBeyondOneTrillionIsRefusedNamingTheDuration) {
+  // --duration 1e16 or --sample-period 1e-300 overflowed the sample count and simulated
+  // nothing; now the settings are refused before anything runs.
+  for (const auto& [duration, period] : {std::pair{1e16, 1e-3}, std::pair{1.0, 1e-300}}) {
+    LoopSettings s = settings_for(ControllerMode::kSampled);
+    s.duration = duration;
+    s.sample_period = period;
+    try {
+      ClosedLoop loop(Point{}, HoldWeight{}, s);
+      FAIL() << "duration " << duration << " s at Ts = " << period << " s was accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("LoopSettings.duration = "), std::string::npos) << what;
+      EXPECT_NE(what.find("at most 1e12 sample periods"), std::string::npos) << what;
+    }
+  }
+  LoopSettings s = settings_for(ControllerMode::kSampled);
+  s.duration = 1e9;  // 1e11 samples of 10 ms: allowed (and not run here)
+  EXPECT_NO_THROW(s.validate());
 }
 
 }  // namespace

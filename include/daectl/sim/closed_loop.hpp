@@ -54,6 +54,7 @@
 #include "daectl/core/reference.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/sim/consistent_ic.hpp"
 #include "daectl/core/disturbance.hpp"
 #include "daectl/sim/ggl_system.hpp"
@@ -95,22 +96,24 @@ struct LoopSettings {
   /// Store every observed sample in `LoopResult::trajectory` (one allocation before the run).
   bool record_trajectory = false;
 
+  /// The most samples one run may have: 1e12 (about 32 years at 1 kHz) keeps the count exact
+  /// in a double and far inside `long`.
+  static constexpr double kMaxSamples = 1e12;
+
+  /// Throws std::invalid_argument naming the field and the value.
   void validate() const {
-    auto bad = [](const char* field, double value, const char* why) {
-      std::ostringstream os;
-      os.precision(17);
-      os << "LoopSettings." << field << " = " << value << ": " << why;
-      throw std::invalid_argument(os.str());
-    };
-    if (!std::isfinite(start_time)) bad("start_time", start_time, "must be finite");
-    if (!(sample_period > 0.0 && std::isfinite(sample_period))) bad("sample_period", sample_period, "must be positive and finite");
-    if (!(duration >= 0.0 && std::isfinite(duration))) bad("duration", duration, "must be non-negative and finite");
+    require("LoopSettings.start_time", start_time, finite_number);
+    require("LoopSettings.sample_period", sample_period, positive_finite);
+    require("LoopSettings.duration", duration, non_negative_finite);
     const double samples = duration / sample_period;
-    if (std::abs(samples - std::round(samples)) > 1e-9 * std::max(1.0, samples)) {
-      bad("duration", duration, "must be a whole number of sample periods");
-    }
-    if (samples_per_output < 1) bad("samples_per_output", samples_per_output, "must be at least 1");
-    if (!(max_initial_projection >= 0.0)) bad("max_initial_projection", max_initial_projection, "must be non-negative");
+    require("LoopSettings.duration", duration, [&](double) { return samples <= kMaxSamples; },
+            "at most 1e12 sample periods (LoopSettings.sample_period = " + format_number(sample_period) + " s)");
+    require("LoopSettings.duration", duration,
+            [&](double) { return std::abs(samples - std::round(samples)) <= 1e-9 * std::max(1.0, samples); },
+            "a whole number of sample periods (LoopSettings.sample_period = " + format_number(sample_period) + " s)");
+    require("LoopSettings.samples_per_output", samples_per_output, [](double k) { return k >= 1; }, "at least 1");
+    require("LoopSettings.max_initial_projection", max_initial_projection, [](double x) { return x >= 0.0; },
+            "non-negative (+inf accepts any start)");
     ida.validate();
     tolerances.validate();
   }
