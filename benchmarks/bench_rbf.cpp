@@ -12,13 +12,13 @@
 #include <benchmark/benchmark.h>
 
 #include "daectl/controllers/pkm_compensator.hpp"
-#include "daectl/controllers/rbf_network.hpp"
+#include "daectl/approximation/rbf_training.hpp"
 #include "daectl/models/slider_pm3.hpp"
 
 namespace {
 
-using daectl::controllers::GaussianRbf;
-using daectl::controllers::RbfTrainingOptions;
+using daectl::approximation::GaussianRbf;
+using daectl::approximation::RbfTrainingOptions;
 using Compensator = GaussianRbf<9, 3, 200>;
 using CompensatorDyn = GaussianRbf<9, 3, Eigen::Dynamic>;
 using Input = Eigen::Matrix<double, 9, 1>;
@@ -33,7 +33,7 @@ const daectl::controllers::CompensatorSamples& data() {
 
 template <class Net>
 Net trained(int m) {
-  const daectl::controllers::RbfDataSplit s = daectl::controllers::split_train_validation(data().x, data().y);
+  const daectl::approximation::RbfDataSplit s = daectl::approximation::split_train_validation(data().x, data().y);
   RbfTrainingOptions o;
   o.num_centres = Net::kNumCentres == Eigen::Dynamic ? m : 0;
   return Net::train(s.x_train, s.y_train, o);
@@ -78,8 +78,8 @@ BENCHMARK(BM_RbfHiddenLayer_9_3_200);
 
 void BM_RbfTrain_3000Samples(benchmark::State& state) {
   for (auto _ : state) {
-    const daectl::controllers::RbfFit<9, 3, 200> fit =
-        daectl::controllers::fit_with_validation<9, 3, 200>(data().x, data().y);
+    const daectl::approximation::RbfFit<9, 3, 200> fit =
+        daectl::approximation::fit_with_validation<9, 3, 200>(data().x, data().y);
     benchmark::DoNotOptimize(fit.network.weights().data());
     state.counters["val_rms_1"] = fit.validation.rms(0);
     state.counters["val_rms_2"] = fit.validation.rms(1);

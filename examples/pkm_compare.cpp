@@ -20,6 +20,7 @@
 #include "common/cli.hpp"
 #include "common/metrics_table.hpp"
 #include "common/program.hpp"
+#include "daectl/approximation/rbf_text_format.hpp"
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
 #include "daectl/controllers/pkm_smc.hpp"

@@ -1,4 +1,5 @@
-/// Zero-allocation tests of the Gaussian RBF network (controllers/rbf_network.hpp, docs/design.md §5):
+/// Zero-allocation tests of the Gaussian RBF network (approximation/rbf_network.hpp; training
+/// and saving from rbf_training.hpp and rbf_text_format.hpp; docs/design.md §5):
 /// `evaluate` and `hidden_layer` of the compensator-sized network, fixed-size and with
 /// `Eigen::Dynamic` centres (fixed-capacity stack blocks), after one warm-up call; training and
 /// saving allocate (positive controls showing that the hook sees this code).
@@ -11,13 +12,15 @@
 #include <cmath>
 #include <sstream>
 
-#include "daectl/controllers/rbf_network.hpp"
+#include "daectl/approximation/rbf_network.hpp"
+#include "daectl/approximation/rbf_text_format.hpp"
+#include "daectl/approximation/rbf_training.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace {
 
-using daectl::controllers::GaussianRbf;
-using daectl::controllers::RbfTrainingOptions;
+using daectl::approximation::GaussianRbf;
+using daectl::approximation::RbfTrainingOptions;
 using daectl::testing::AllocationGuard;
 using daectl::testing::ScopedAllocationCounter;
 using daectl::testing::do_not_optimize;

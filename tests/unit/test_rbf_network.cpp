@@ -1,7 +1,8 @@
-// Gaussian RBF network (controllers/rbf_network.hpp, docs/theory/slider-pkm.md §7, §12): fit
-// accuracy on held-out data, normalisation round trip, evaluation against the formula, ridge
-// normal equations, bit-identical save/load, rejection of malformed files with the right line
-// number, invalid training arguments, determinism for a fixed seed.
+// Gaussian RBF network (approximation/rbf_network.hpp, rbf_training.hpp, rbf_text_format.hpp;
+// docs/theory/slider-pkm.md §7, §12): fit accuracy on held-out data, normalisation round trip,
+// evaluation against the formula, ridge normal equations, bit-identical save/load, rejection of
+// malformed files with the right line number, invalid training arguments and parameters,
+// determinism for a fixed seed.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -17,15 +18,17 @@
 #include <string>
 #include <vector>
 
-#include "daectl/controllers/rbf_network.hpp"
+#include "daectl/approximation/rbf_network.hpp"
+#include "daectl/approximation/rbf_text_format.hpp"
+#include "daectl/approximation/rbf_training.hpp"
 #include "tests/support/eigen_testing.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-using daectl::controllers::GaussianRbf;
-using daectl::controllers::RbfCentreSelection;
-using daectl::controllers::RbfTrainingOptions;
+using daectl::approximation::GaussianRbf;
+using daectl::approximation::RbfCentreSelection;
+using daectl::approximation::RbfTrainingOptions;
 using Input9 = Eigen::Matrix<double, 9, 1>;
 using Compensator = GaussianRbf<9, 3, 200>;
 using Net2 = GaussianRbf<2, 2, 60>;
@@ -166,7 +169,7 @@ TEST(RbfFit, TwoInputAnalyticFunctionOnHeldOutData) {
   const Data d = analytic_2d(1000, 7);
   RbfTrainingOptions o;
   o.width = 0.5;
-  const daectl::controllers::RbfFit<2, 2, 60> fit = daectl::controllers::fit_with_validation<2, 2, 60>(d.x, d.y, o);
+  const daectl::approximation::RbfFit<2, 2, 60> fit = daectl::approximation::fit_with_validation<2, 2, 60>(d.x, d.y, o);
   EXPECT_EQ(fit.training.num_samples, 700);
   EXPECT_EQ(fit.validation.num_samples, 300);
   const Eigen::Vector2d range = fit.validation.target_max - fit.validation.target_min;
@@ -181,7 +184,7 @@ TEST(RbfFit, CompensatorSizedNineInputFunctionMeetsTheStatedAccuracy) {
   // real τ_c (its τ3 is smoother than this test function). Bound: 1.5 × measured relative
   // rms per output, and the validation rms within 1.5 × the training rms (no over-fitting).
   const Data d = compensator_data(3000, 42);
-  const daectl::controllers::RbfFit<9, 3, 200> fit = daectl::controllers::fit_with_validation<9, 3, 200>(d.x, d.y);
+  const daectl::approximation::RbfFit<9, 3, 200> fit = daectl::approximation::fit_with_validation<9, 3, 200>(d.x, d.y);
   EXPECT_EQ(fit.training.num_samples, 2100);
   EXPECT_EQ(fit.validation.num_samples, 900);
   const Eigen::Vector3d rel = fit.validation.relative_rms();
@@ -202,8 +205,8 @@ TEST(RbfFit, NarrowWidthsFailInNineDimensionsAsTheSpecificationWarns) {
   const Data d = compensator_data(3000, 42);
   RbfTrainingOptions narrow;
   narrow.width = 0.35;
-  const auto wide_fit = daectl::controllers::fit_with_validation<9, 3, 200>(d.x, d.y);
-  const auto narrow_fit = daectl::controllers::fit_with_validation<9, 3, 200>(d.x, d.y, narrow);
+  const auto wide_fit = daectl::approximation::fit_with_validation<9, 3, 200>(d.x, d.y);
+  const auto narrow_fit = daectl::approximation::fit_with_validation<9, 3, 200>(d.x, d.y, narrow);
   EXPECT_GT(narrow_fit.validation.rms(0), 5.0 * wide_fit.validation.rms(0));
 }
 
@@ -212,7 +215,7 @@ TEST(RbfFit, KMeansPlusPlusCentresAreDistinctTrainingSamplesAndFitAsWell) {
   RbfTrainingOptions o;
   o.width = 0.5;
   o.centre_selection = RbfCentreSelection::kKMeansPlusPlus;
-  const daectl::controllers::RbfDataSplit s = daectl::controllers::split_train_validation(d.x, d.y);
+  const daectl::approximation::RbfDataSplit s = daectl::approximation::split_train_validation(d.x, d.y);
   const Net2 net = Net2::train(s.x_train, s.y_train, o);
   std::set<std::pair<double, double>> centres;
   for (Eigen::Index j = 0; j < net.num_centres(); ++j) {
@@ -223,7 +226,7 @@ TEST(RbfFit, KMeansPlusPlusCentresAreDistinctTrainingSamplesAndFitAsWell) {
     EXPECT_LE(best, 1e-14) << "centre " << j << " is not a training sample";
   }
   EXPECT_EQ(centres.size(), 60u);
-  const auto rep = daectl::controllers::rbf_errors(net, s.x_validation, s.y_validation);
+  const auto rep = daectl::approximation::rbf_errors(net, s.x_validation, s.y_validation);
   EXPECT_LE(rep.relative_rms().maxCoeff(), 5e-4);
 }
 
@@ -312,16 +315,20 @@ TEST(RbfModel, ParameterConstructorValidates) {
   const Small net = small_network();
   Small::WidthVector bad_widths = net.widths();
   bad_widths(1) = -1.0;
-  EXPECT_THROW((Small(net.input_scaling(), net.output_scaling(), net.centres(), bad_widths, net.weights())),
-               std::invalid_argument);
+  EXPECT_EQ(invalid_argument_message(
+                [&] { Small(net.input_scaling(), net.output_scaling(), net.centres(), bad_widths, net.weights()); }),
+            "GaussianRbf.widths[1] = -1: must be positive and finite");
   Small::CentreMatrix bad_centres = net.centres();
   bad_centres(0, 0) = std::nan("");
-  EXPECT_THROW((Small(net.input_scaling(), net.output_scaling(), bad_centres, net.widths(), net.weights())),
-               std::invalid_argument);
+  EXPECT_EQ(invalid_argument_message(
+                [&] { Small(net.input_scaling(), net.output_scaling(), bad_centres, net.widths(), net.weights()); }),
+            "GaussianRbf.centres(0, 0) = nan: must be finite");
   Small::InputScaling inverted = net.input_scaling();
   std::swap(inverted.min, inverted.max);
-  EXPECT_THROW((Small(inverted, net.output_scaling(), net.centres(), net.widths(), net.weights())),
-               std::invalid_argument);
+  const std::string inverted_message = invalid_argument_message(
+      [&] { Small(inverted, net.output_scaling(), net.centres(), net.widths(), net.weights()); });
+  EXPECT_EQ(inverted_message.rfind("GaussianRbf.input_scaling.max[0] = 0: must be >= input_scaling.min[0] = ", 0), 0u)
+      << inverted_message;
   const Small copy(net.input_scaling(), net.output_scaling(), net.centres(), net.widths(), net.weights());
   EXPECT_EQ(copy.evaluate(Eigen::Vector2d(0.4, 0.1)), net.evaluate(Eigen::Vector2d(0.4, 0.1)));
 }
@@ -383,7 +390,7 @@ TEST(RbfTraining, DeterministicForAFixedSeed) {
 
 TEST(RbfSplit, SeededPartitionOfTheSamples) {
   const Data d = analytic_2d(101, 1);
-  const daectl::controllers::RbfDataSplit s = daectl::controllers::split_train_validation(d.x, d.y, 0.7, 5);
+  const daectl::approximation::RbfDataSplit s = daectl::approximation::split_train_validation(d.x, d.y, 0.7, 5);
   ASSERT_EQ(s.train_indices.size(), 71u);  // round(70.7)
   ASSERT_EQ(s.validation_indices.size(), 30u);
   std::vector<Eigen::Index> all(s.train_indices);
@@ -394,14 +401,15 @@ TEST(RbfSplit, SeededPartitionOfTheSamples) {
     EXPECT_EQ(Eigen::MatrixXd(s.x_train.row(static_cast<Eigen::Index>(i))), Eigen::MatrixXd(d.x.row(s.train_indices[i])));
     EXPECT_EQ(Eigen::MatrixXd(s.y_train.row(static_cast<Eigen::Index>(i))), Eigen::MatrixXd(d.y.row(s.train_indices[i])));
   }
-  const auto again = daectl::controllers::split_train_validation(d.x, d.y, 0.7, 5);
+  const auto again = daectl::approximation::split_train_validation(d.x, d.y, 0.7, 5);
   EXPECT_EQ(again.train_indices, s.train_indices);
-  const auto other = daectl::controllers::split_train_validation(d.x, d.y, 0.7, 6);
+  const auto other = daectl::approximation::split_train_validation(d.x, d.y, 0.7, 6);
   EXPECT_NE(other.train_indices, s.train_indices);
-  EXPECT_THROW((void)daectl::controllers::split_train_validation(d.x, d.y, 1.0), std::invalid_argument);
-  EXPECT_THROW((void)daectl::controllers::split_train_validation(d.x.topRows(1), d.y.topRows(1)),
+  EXPECT_EQ(invalid_argument_message([&] { (void)daectl::approximation::split_train_validation(d.x, d.y, 1.0); }),
+            "split_train_validation: train_fraction = 1: must be in (0, 1)");
+  EXPECT_THROW((void)daectl::approximation::split_train_validation(d.x.topRows(1), d.y.topRows(1)),
                std::invalid_argument);
-  EXPECT_THROW((void)daectl::controllers::split_train_validation(d.x, d.y.topRows(100)), std::invalid_argument);
+  EXPECT_THROW((void)daectl::approximation::split_train_validation(d.x, d.y.topRows(100)), std::invalid_argument);
 }
 
 // --- invalid training arguments ---------------------------------------------------------------
@@ -416,28 +424,29 @@ TEST(RbfTraining, InvalidArgumentsGiveClearErrors) {
             std::string::npos);
   RbfTrainingOptions o = def;
   o.width = 0.0;
-  EXPECT_NE(msg(d.x, d.y, o).find("RbfTrainingOptions.width must be positive"), std::string::npos);
+  EXPECT_EQ(msg(d.x, d.y, o), "RbfTrainingOptions.width = 0: must be positive and finite");
   o.width = -2.0;
-  EXPECT_NE(msg(d.x, d.y, o).find("RbfTrainingOptions.width must be positive"), std::string::npos);
+  EXPECT_EQ(msg(d.x, d.y, o), "RbfTrainingOptions.width = -2: must be positive and finite");
   o = def;
   o.ridge = 0.0;
   EXPECT_NE(msg(d.x, d.y, o).find("RbfTrainingOptions.ridge"), std::string::npos);
   o = def;
   o.num_centres = 50;
-  EXPECT_NE(msg(d.x, d.y, o).find("does not match the network's 60 centres"), std::string::npos);
+  EXPECT_EQ(msg(d.x, d.y, o),
+            "GaussianRbf::train: RbfTrainingOptions.num_centres = 50: must be 0 or the network's 60 centres");
   o = def;
   o.centre_widths = {1.0, 2.0};
   EXPECT_NE(msg(d.x, d.y, o).find("centre_widths has 2 entries for 60 centres"), std::string::npos);
   o.centre_widths.assign(60, 1.0);
   o.centre_widths[7] = 0.0;
-  EXPECT_NE(msg(d.x, d.y, o).find("centre_widths[7]"), std::string::npos);
+  EXPECT_EQ(msg(d.x, d.y, o), "RbfTrainingOptions.centre_widths[7] = 0: must be positive and finite");
 
   Eigen::MatrixXd x_nan = d.x;
   x_nan(17, 1) = std::nan("");
-  EXPECT_NE(msg(x_nan, d.y, def).find("x(17, 1) is not finite"), std::string::npos);
+  EXPECT_EQ(msg(x_nan, d.y, def), "GaussianRbf::train: x(17, 1) = nan: must be finite");
   Eigen::MatrixXd y_inf = d.y;
   y_inf(3, 0) = std::numeric_limits<double>::infinity();
-  EXPECT_NE(msg(d.x, y_inf, def).find("y(3, 0) is not finite"), std::string::npos);
+  EXPECT_EQ(msg(d.x, y_inf, def), "GaussianRbf::train: y(3, 0) = inf: must be finite");
 
   EXPECT_NE(msg(d.x, d.y.topRows(99), def).find("x has 100 samples but y has 99"), std::string::npos);
   EXPECT_NE(msg(d.x, d.y.leftCols(1), def).find("y has 1 columns, the network has 2 outputs"), std::string::npos);
@@ -446,7 +455,7 @@ TEST(RbfTraining, InvalidArgumentsGiveClearErrors) {
 
   // Dynamic number of centres: num_centres is required.
   EXPECT_NE(invalid_argument_message([&] { (void)GaussianRbf<2, 2, Eigen::Dynamic>::train(d.x, d.y, def); })
-                .find("num_centres must be >= 1"),
+                .find("RbfTrainingOptions.num_centres = 0: must be >= 1 for a dynamic number of centres"),
             std::string::npos);
   // k-means++ needs as many distinct samples as centres.
   Eigen::MatrixXd dup = d.x;
@@ -460,7 +469,7 @@ TEST(RbfTraining, InvalidArgumentsGiveClearErrors) {
 
 TEST(RbfFile, ReloadedNetworkGivesBitIdenticalOutputs) {
   const Data d = compensator_data(3000, 42);
-  const daectl::controllers::RbfDataSplit s = daectl::controllers::split_train_validation(d.x, d.y);
+  const daectl::approximation::RbfDataSplit s = daectl::approximation::split_train_validation(d.x, d.y);
   const Compensator net = Compensator::train(s.x_train, s.y_train, {});
   const fs::path dir = scratch_dir("rbf_roundtrip");
   const std::string path = (dir / "compensator.rbf").string();

@@ -33,7 +33,8 @@
 #include <string>
 #include <utility>
 
-#include "daectl/controllers/rbf_network.hpp"
+#include "daectl/approximation/rbf_network.hpp"
+#include "daectl/approximation/rbf_training.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/models/slider_pm3.hpp"
 
@@ -78,7 +79,7 @@ class ModelCompensation {
 };
 
 /// The RBF network of §7 with 9 inputs x = [q; q̇; q̈] and 3 outputs τ̂_c.
-using CompensatorNetwork = GaussianRbf<9, 3, Eigen::Dynamic>;
+using CompensatorNetwork = approximation::GaussianRbf<9, 3, Eigen::Dynamic>;
 
 /// τ̂_c from a trained (or loaded) `CompensatorNetwork`.
 class RbfCompensation {
@@ -131,7 +132,7 @@ constexpr int compensator_states() {
 template <int NumCentres>
 class AdaptiveRbfCompensation {
  public:
-  using Network = GaussianRbf<9, 3, NumCentres>;
+  using Network = approximation::GaussianRbf<9, 3, NumCentres>;
   static constexpr int kNumHidden = NumCentres + 1;
   static constexpr int kNumStates = 3 * kNumHidden;
   using Parameters = Vector<double, kNumStates>;
@@ -275,10 +276,10 @@ struct CompensatorTrainingOptions {
   std::uint64_t sample_seed = 2015;   ///< seed of the samples [choice]
   std::uint64_t split_seed = 1;       ///< seed of the split [choice]
   CompensatorSampleBox box{};
-  RbfTrainingOptions rbf = default_rbf();
+  approximation::RbfTrainingOptions rbf = default_rbf();
 
-  static RbfTrainingOptions default_rbf() {
-    RbfTrainingOptions o;
+  static approximation::RbfTrainingOptions default_rbf() {
+    approximation::RbfTrainingOptions o;
     o.num_centres = 200;  // [choice] centres drawn from the training samples
     o.width = 2.0;        // [choice] common width, normalised units
     o.ridge = 1e-8;       // [choice]
@@ -287,12 +288,12 @@ struct CompensatorTrainingOptions {
 };
 
 /// Samples τ_cc + G of `model`, trains the network on 70 % and reports the errors on both parts.
-inline RbfFit<9, 3, Eigen::Dynamic> train_compensator(const models::SliderPm3<double>& model,
-                                                      const CompensatorTrainingOptions& options = {}) {
+inline approximation::RbfFit<9, 3, Eigen::Dynamic> train_compensator(const models::SliderPm3<double>& model,
+                                                                     const CompensatorTrainingOptions& options = {}) {
   const CompensatorSamples data =
       sample_compensator_targets(model, options.box, options.num_samples, options.sample_seed);
-  return fit_with_validation<9, 3, Eigen::Dynamic>(data.x, data.y, options.rbf, options.train_fraction,
-                                                   options.split_seed);
+  return approximation::fit_with_validation<9, 3, Eigen::Dynamic>(data.x, data.y, options.rbf,
+                                                                  options.train_fraction, options.split_seed);
 }
 
 }  // namespace daectl::controllers

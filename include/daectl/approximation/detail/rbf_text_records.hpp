@@ -1,0 +1,125 @@
+// Private to daectl (a detail/ header, not API): the record syntax of the RBF text format.
+#pragma once
+/// \file
+/// Constants, exact number text and the line reader of the RBF text format
+/// (rbf_text_format.hpp).
+
+#include <Eigen/Core>
+
+#include <charconv>
+#include <cmath>
+#include <istream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+namespace daectl::approximation::detail {
+
+inline constexpr std::string_view kRbfMagic = "daectl-rbf";
+inline constexpr int kRbfFormatVersion = 1;
+/// Upper bound on a file's centre count (guards allocation from a corrupt dynamic-size file).
+inline constexpr long long kRbfMaxCentres = 10'000'000;
+
+/// `v` with 17 significant digits (`%.17g`, by std::to_chars: exact and locale-independent).
+inline std::string exact_text(double v) {
+  char buf[64];
+  const std::to_chars_result r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
+  return std::string(buf, r.ptr);
+}
+
+/// Line-oriented reader of the text format with line-numbered errors
+/// (std::runtime_error "rbf file '<name>', line <k>: <what>").
+class RbfTextReader {
+ public:
+  RbfTextReader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+
+  [[noreturn]] void fail(int line, const std::string& what) const {
+    throw std::runtime_error("rbf file '" + name_ + "', line " + std::to_string(line) + ": " + what);
+  }
+  [[noreturn]] void fail(const std::string& what) const { fail(line_no_, what); }
+  [[nodiscard]] int line_number() const noexcept { return line_no_; }
+
+  /// Reads the next line and splits it into tokens; `expected` describes the record.
+  const std::vector<std::string_view>& next(const std::string& expected) {
+    if (!std::getline(in_, line_)) {
+      if (in_.bad()) fail(line_no_ + 1, "read error while expecting " + expected);
+      fail(line_no_ + 1, "expected " + expected + ", found end of file");
+    }
+    ++line_no_;
+    if (!line_.empty() && line_.back() == '\r') line_.pop_back();
+    tokens_.clear();
+    std::size_t i = 0;
+    while (i < line_.size()) {
+      while (i < line_.size() && (line_[i] == ' ' || line_[i] == '\t')) ++i;
+      const std::size_t start = i;
+      while (i < line_.size() && line_[i] != ' ' && line_[i] != '\t') ++i;
+      if (i > start) tokens_.emplace_back(line_.data() + start, i - start);
+    }
+    if (tokens_.empty()) fail("expected " + expected + ", found an empty line");
+    return tokens_;
+  }
+
+  /// Next line must be `keyword v_0 … v_{count−1}` (finite numbers); returns the values.
+  /// With `index` ≥ 0 the line is `keyword index v_0 …`.
+  void record(std::string_view keyword, long long index, Eigen::Index count, const std::string& what,
+              double* out) {
+    const std::string head = index >= 0 ? std::string(keyword) + " " + std::to_string(index) : std::string(keyword);
+    const std::vector<std::string_view>& tok = next("'" + head + "' with " + std::to_string(count) + " " + what);
+    if (tok[0] != keyword) {
+      fail("expected '" + std::string(keyword) + "' (" + what + "), found '" + std::string(tok[0]) + "'");
+    }
+    std::size_t first = 1;
+    if (index >= 0) {
+      long long k = -1;
+      if (tok.size() < 2 || !parse_int(tok[1], k)) {
+        fail("expected index " + std::to_string(index) + " after '" + std::string(keyword) + "'" +
+             (tok.size() < 2 ? std::string(", found nothing") : ", found '" + std::string(tok[1]) + "'"));
+      }
+      if (k != index) {
+        fail("expected '" + head + "', found index " + std::to_string(k) + " (records out of order or missing)");
+      }
+      first = 2;
+    }
+    const std::size_t found = tok.size() - first;
+    if (found != static_cast<std::size_t>(count)) {
+      fail("expected " + std::to_string(count) + " " + what + ", found " + std::to_string(found));
+    }
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const std::string_view t = tok[first + static_cast<std::size_t>(k)];
+      double v = 0.0;
+      const std::from_chars_result r = std::from_chars(t.data(), t.data() + t.size(), v);
+      if (r.ec != std::errc{} || r.ptr != t.data() + t.size()) {
+        fail("expected a number for " + what + " " + std::to_string(k) + ", found '" + std::string(t) + "'");
+      }
+      if (!std::isfinite(v)) {
+        fail(what + " " + std::to_string(k) + " is not finite ('" + std::string(t) + "')");
+      }
+      out[k] = v;
+    }
+  }
+
+  /// After the last record: only blank lines may follow.
+  void expect_eof() {
+    while (std::getline(in_, line_)) {
+      ++line_no_;
+      if (line_.find_first_not_of(" \t\r") != std::string::npos) fail("unexpected content after 'end'");
+    }
+  }
+
+  static bool parse_int(std::string_view t, long long& v) {
+    const std::from_chars_result r = std::from_chars(t.data(), t.data() + t.size(), v);
+    return r.ec == std::errc{} && r.ptr == t.data() + t.size();
+  }
+
+ private:
+  std::istream& in_;
+  std::string name_;
+  std::string line_;
+  std::vector<std::string_view> tokens_;
+  int line_no_ = 0;
+};
+
+}  // namespace daectl::approximation::detail
