@@ -36,6 +36,7 @@
 #include "daectl/approximation/rbf_network.hpp"
 #include "daectl/approximation/rbf_training.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/slider_pm3.hpp"
 
 namespace daectl::controllers {
@@ -141,14 +142,8 @@ class AdaptiveRbfCompensation {
   /// rate Γ ≥ 0 and leakage ν ≥ 0 [1/s].
   AdaptiveRbfCompensation(const CompensatorNetwork& trained, double rate, double leakage = 0.0)
       : network_(fixed(trained)), rate_(rate), leakage_(leakage) {
-    if (!(std::isfinite(rate) && rate >= 0.0)) {
-      throw std::invalid_argument("AdaptiveRbfCompensation.rate = " + std::to_string(rate) +
-                                  ": must be non-negative and finite");
-    }
-    if (!(std::isfinite(leakage) && leakage >= 0.0)) {
-      throw std::invalid_argument("AdaptiveRbfCompensation.leakage = " + std::to_string(leakage) +
-                                  ": must be non-negative and finite");
-    }
+    require("AdaptiveRbfCompensation.rate", rate, non_negative_finite);
+    require("AdaptiveRbfCompensation.leakage", leakage, non_negative_finite);
     initial_ = Eigen::Map<const Parameters>(network_.weights().data());
   }
 
@@ -210,21 +205,10 @@ struct CompensatorSampleBox {
 
   /// Throws std::invalid_argument naming the field, the index and the value.
   void validate() const {
-    auto check = [](const char* field, const Vector3d& v, bool positive) {
-      for (int i = 0; i < 3; ++i) {
-        if (!std::isfinite(v[i]) || (positive && !(v[i] > 0.0))) {
-          std::ostringstream os;
-          os.precision(17);
-          os << "CompensatorSampleBox." << field << "[" << i << "] = " << v[i] << ": must be "
-             << (positive ? "positive and finite" : "finite");
-          throw std::invalid_argument(os.str());
-        }
-      }
-    };
-    check("position_centre", position_centre, false);
-    check("position_half_width", position_half_width, true);
-    check("velocity_half_width", velocity_half_width, true);
-    check("acceleration_half_width", acceleration_half_width, true);
+    require("CompensatorSampleBox.position_centre", position_centre, finite_number);
+    require("CompensatorSampleBox.position_half_width", position_half_width, positive_finite);
+    require("CompensatorSampleBox.velocity_half_width", velocity_half_width, positive_finite);
+    require("CompensatorSampleBox.acceleration_half_width", acceleration_half_width, positive_finite);
   }
 };
 
@@ -242,9 +226,7 @@ inline CompensatorSamples sample_compensator_targets(const models::SliderPm3<dou
                                                      const CompensatorSampleBox& box, int count,
                                                      std::uint64_t seed) {
   box.validate();
-  if (count < 1) {
-    throw std::invalid_argument("sample_compensator_targets: count = " + std::to_string(count) + ": must be >= 1");
-  }
+  require("sample_compensator_targets: count", count, [](double n) { return n >= 1.0; }, ">= 1");
   std::mt19937_64 rng(seed);
   auto uniform = [&rng] {  // in [-1, 1)
     return 2.0 * (static_cast<double>(rng() >> 11) * 0x1.0p-53) - 1.0;
