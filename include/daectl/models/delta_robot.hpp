@@ -146,11 +146,13 @@ struct DeltaRobotParams {
                 [ai](double aj) { return std::abs(std::sin(0.5 * (aj - ai))) >= 1e-6; }, other);
       }
     }
-    const auto positive = [](double x) { return x > 0.0; };
-    require("DeltaRobotParams.upper_arm_inertia + forearm_end_mass * upper_arm_length^2", actuated_inertia(), positive,
-            "positive (M would be singular)");
-    require("DeltaRobotParams.platform_mass + 3 * forearm_end_mass", moving_platform_mass(), positive,
-            "positive (M would be singular)");
+    // J_a = I1y + m_b L1^2 and m_E = m_P + 3 m_b (both >= 0 here) vanish only with m_b = 0.
+    const double ja = daectl::scalar_value(actuated_inertia());
+    const double me = daectl::scalar_value(moving_platform_mass());
+    require("DeltaRobotParams.upper_arm_inertia", upper_arm_inertia, [ja](double) { return ja > 0.0; },
+            "positive when forearm_end_mass = 0 (M would be singular)");
+    require("DeltaRobotParams.platform_mass", platform_mass, [me](double) { return me > 0.0; },
+            "positive when forearm_end_mass = 0 (M would be singular)");
     require("DeltaRobotParams.singularity_tolerance", singularity_tolerance, open_unit_interval);
   }
 
