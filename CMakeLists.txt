@@ -132,6 +132,9 @@ if(DAECTL_INSTALL)
     CACHE STRING "Install directory for daectl's CMake package files")
 
   install(TARGETS daectl daectl_sim EXPORT daectlTargets)
+  # Every header, the private ones under */detail/ included: the API headers include them. What
+  # is API is said in docs/architecture.md ("API and private headers"); the API reference
+  # (docs/Doxyfile.in) leaves detail/ out.
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/include/"
     DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}"
     FILES_MATCHING PATTERN "*.hpp")

@@ -73,10 +73,11 @@ if(DAECTL_REGRESSION_TEST_SOURCES)
 endif()
 
 # --- header self-containment -------------------------------------------------------------------
-# One generated TU per public header that includes only that header (twice, to check the
-# include guard). Headers under daectl/sim/ get daectl::sim, all others only daectl::daectl, so a
-# core header that includes SUNDIALS fails here. The targets are EXCLUDE_FROM_ALL to keep the
-# default build fast; the ctest entry builds them.
+# One generated TU per header that includes only that header (twice, to check the include
+# guard); the private headers under */detail/ are checked alone like the API ones. Headers
+# under daectl/sim/ get daectl::sim, all others only daectl::daectl, so a core header that
+# includes SUNDIALS fails here. The targets are EXCLUDE_FROM_ALL to keep the default build
+# fast; the ctest entry builds them.
 file(GLOB_RECURSE DAECTL_PUBLIC_HEADERS CONFIGURE_DEPENDS
   RELATIVE "${PROJECT_SOURCE_DIR}/include"
   "${PROJECT_SOURCE_DIR}/include/daectl/*.hpp")
