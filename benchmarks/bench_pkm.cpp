@@ -1,5 +1,7 @@
 // Cost of the slider-PKM controllers (docs/theory/slider-pkm.md §6–§8) and of their sampled loop.
-//   BM_DntsmcCompute/<compensator>  one compute(): surfaces, decoupled model, τ̂_c, F = J(JᵀJ)⁻¹τ
+//   BM_DntsmcCompute/<compensator>  one compute() with the circle's sample at t (evaluated in the
+//                                   loop, as the closed loop does): surfaces, decoupled model,
+//                                   τ̂_c, F = J(JᵀJ)⁻¹τ
 //   BM_DntsmcCompute_AdaptiveRbf   the same with the online weight law's network (weights in the state)
 //   BM_SmcCompute/<compensator>
 //   BM_CompensatorEvaluate          the trained 9-200-3 RBF network alone
@@ -39,31 +41,32 @@ daectl::controllers::PkmMeasurement measurement() {
 
 template <class Controller>
 void bench_compute(benchmark::State& state, const Controller& c) {
+  const PkmCircle path;
   const auto y = measurement();
-  auto x = c.initial_state(0.3, y);
+  auto x = c.initial_state(0.3, y, path.evaluate(0.3));
   double t = 0.3;
   for (auto _ : state) {
-    auto out = c.compute(t, y, x);
+    auto out = c.compute(t, y, x, path.evaluate(t));
     benchmark::DoNotOptimize(out);
     t += 1e-9;
   }
 }
 
 void BM_DntsmcCompute_Rbf(benchmark::State& s) {
-  bench_compute(s, DecoupledNtsmc<PkmCircle, RbfCompensation>(Model{}, PkmCircle{}, compensator()));
+  bench_compute(s, DecoupledNtsmc<RbfCompensation>(Model{}, compensator()));
 }
 void BM_DntsmcCompute_None(benchmark::State& s) {
-  bench_compute(s, DecoupledNtsmc<PkmCircle, NoCompensation>(Model{}, PkmCircle{}, NoCompensation{}));
+  bench_compute(s, DecoupledNtsmc<NoCompensation>(Model{}, NoCompensation{}));
 }
 void BM_DntsmcCompute_Model(benchmark::State& s) {
-  bench_compute(s, DecoupledNtsmc<PkmCircle, ModelCompensation>(Model{}, PkmCircle{}, ModelCompensation(Model{})));
+  bench_compute(s, DecoupledNtsmc<ModelCompensation>(Model{}, ModelCompensation(Model{})));
 }
 void BM_DntsmcCompute_AdaptiveRbf(benchmark::State& s) {
   using Adaptive = daectl::controllers::AdaptiveRbfCompensation<200>;
-  bench_compute(s, DecoupledNtsmc<PkmCircle, Adaptive>(Model{}, PkmCircle{}, Adaptive(compensator().network(), 1.0)));
+  bench_compute(s, DecoupledNtsmc<Adaptive>(Model{}, Adaptive(compensator().network(), 1.0)));
 }
 void BM_SmcCompute_Rbf(benchmark::State& s) {
-  bench_compute(s, PkmSmc<PkmCircle, RbfCompensation>(Model{}, PkmCircle{}, compensator()));
+  bench_compute(s, PkmSmc<RbfCompensation>(Model{}, compensator()));
 }
 void BM_CompensatorEvaluate(benchmark::State& state) {
   const auto y = measurement();
@@ -86,23 +89,24 @@ void bench_loop(benchmark::State& state, const Controller& c) {
   daectl::sim::LoopResult r;
   for (auto _ : state) {
     d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 2015);
-    r = daectl::sim::simulate(Model{}, c, Model::reference_initial_pose(), Vector3d::Zero(), d, s, [](const auto&) {});
+    r = daectl::sim::simulate(Model{}, c, PkmCircle{}, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
+                              [](const auto&) {});
   }
   state.counters["us_per_sample"] = r.microseconds_per_sample();
   state.counters["steps_per_sample"] = static_cast<double>(r.ida.steps) / static_cast<double>(r.samples);
 }
 void BM_PkmLoop_DntsmcRbf(benchmark::State& s) {
-  bench_loop(s, DecoupledNtsmc<PkmCircle, RbfCompensation>(Model{}, PkmCircle{}, compensator()));
+  bench_loop(s, DecoupledNtsmc<RbfCompensation>(Model{}, compensator()));
 }
 void BM_PkmLoop_DntsmcNone(benchmark::State& s) {
-  bench_loop(s, DecoupledNtsmc<PkmCircle, NoCompensation>(Model{}, PkmCircle{}, NoCompensation{}));
+  bench_loop(s, DecoupledNtsmc<NoCompensation>(Model{}, NoCompensation{}));
 }
 void BM_PkmLoop_DntsmcAdaptiveRbf(benchmark::State& s) {
   using Adaptive = daectl::controllers::AdaptiveRbfCompensation<200>;
-  bench_loop(s, DecoupledNtsmc<PkmCircle, Adaptive>(Model{}, PkmCircle{}, Adaptive(compensator().network(), 1.0)));
+  bench_loop(s, DecoupledNtsmc<Adaptive>(Model{}, Adaptive(compensator().network(), 1.0)));
 }
 void BM_PkmLoop_SmcRbf(benchmark::State& s) {
-  bench_loop(s, PkmSmc<PkmCircle, RbfCompensation>(Model{}, PkmCircle{}, compensator()));
+  bench_loop(s, PkmSmc<RbfCompensation>(Model{}, compensator()));
 }
 
 }  // namespace

@@ -84,7 +84,8 @@ struct Metrics {
   std::vector<Vector3d> test_point_errors;  // square only: measured − desired, mean over laps
 };
 
-/// Anything with `evaluate(t)` returning position/velocity/acceleration; one of the two paths.
+/// The reference input of the controllers: one of the two paths, a closed-form generator of
+/// `TaskSample`s (core/reference.hpp) given to the loop, which hands each sample to the law.
 struct TaskPath {
   std::optional<PkmCircle> circle;
   std::optional<PkmSquare> square;
@@ -165,9 +166,10 @@ Metrics run(const std::string& name, const Controller& controller, const Model& 
   sim::RmsMax force, force_after;
   sim::TotalVariation<4> tv;
   TestPointRecorder points(path.square ? &*path.square : nullptr, duration);
-  const sim::LoopResult result = sim::simulate(plant, controller, q0, Vector3d::Zero(), d, s, [&](const auto& smp) {
-    const trajectories::TaskSample r = path.evaluate(smp.t);
-    const auto terms = controller.terms(smp.t, typename Controller::Measurement{smp.q, smp.v, {}}, smp.controller_state);
+  const sim::LoopResult result = sim::simulate(plant, controller, path, q0, Vector3d::Zero(), d, s, [&](const auto& smp) {
+    const trajectories::TaskSample& r = smp.reference;  // the sample the controller followed
+    const auto terms =
+        controller.terms(smp.t, typename Controller::Measurement{smp.q, smp.v, {}}, smp.controller_state, r);
     const Vector3d tau = plant.input_matrix(smp.q) * smp.u;  // the generalized force the held F applies now
     if (smp.t >= o.transient - 1e-12) {
       errors.add((r.position - smp.q).cwiseAbs());
@@ -327,15 +329,13 @@ void run_all(const Options& o) {
             << "\ndisturbance sigma = " << o.noise << " (seed " << o.seed << "), plant inertia x " << 1.0 + o.mismatch
             << ", rtol " << o.rtol << "; errors 'after' are over t >= " << o.transient << " s\n\n";
   std::vector<Metrics> runs;
-  runs.push_back(run("dntsmc_rbf", DecoupledNtsmc<TaskPath, RbfCompensation>(model, path, rbf, g), plant, path, q0, o,
-                     duration));
-  runs.push_back(run("dntsmc_none", DecoupledNtsmc<TaskPath, NoCompensation>(model, path, NoCompensation{}, g), plant,
-                     path, q0, o, duration));
-  runs.push_back(run("smc_rbf", PkmSmc<TaskPath, RbfCompensation>(model, path, rbf, sg), plant, path, q0, o, duration));
+  runs.push_back(run("dntsmc_rbf", DecoupledNtsmc<RbfCompensation>(model, rbf, g), plant, path, q0, o, duration));
+  runs.push_back(
+      run("dntsmc_none", DecoupledNtsmc<NoCompensation>(model, NoCompensation{}, g), plant, path, q0, o, duration));
+  runs.push_back(run("smc_rbf", PkmSmc<RbfCompensation>(model, rbf, sg), plant, path, q0, o, duration));
   if (o.adapt_rate > 0.0) {
-    runs.push_back(run("dntsmc_adaptive",
-                       DecoupledNtsmc<TaskPath, AdaptiveRbf>(model, path, AdaptiveRbf(network, o.adapt_rate), g), plant,
-                       path, q0, o, duration));
+    runs.push_back(run("dntsmc_adaptive", DecoupledNtsmc<AdaptiveRbf>(model, AdaptiveRbf(network, o.adapt_rate), g),
+                       plant, path, q0, o, duration));
   }
   metrics_table(runs).print(std::cout, 38, 16);
   if (path.square) print_test_points(*path.square, runs);

@@ -28,18 +28,20 @@ RbfCompensation small_compensator(const Model& model) {
   return RbfCompensation(daectl::controllers::train_compensator(model, o).network);
 }
 
+/// The hot path as the loop runs it: the path's sample, then the law with it.
 template <class Controller>
 void expect_hot_path_allocation_free(const Controller& c) {
+  const PkmCircle path;
   daectl::controllers::PkmMeasurement y;
   y.q = Model::reference_initial_pose();
   y.v = Vector3d(0.01, -0.02, 0.03);
-  auto x = c.initial_state(0.0, y);
-  (void)c.compute(0.001, y, x);  // warm-up
+  auto x = c.initial_state(0.0, y, path.evaluate(0.0));
+  (void)c.compute(0.001, y, x, path.evaluate(0.001));  // warm-up
   {
     daectl::testing::AllocationGuard guard;
-    const auto out = c.compute(0.001, y, x);
-    c.advance_state(0.001, 1e-3, y, x);
-    const auto out2 = c.compute(0.002, y, x);
+    const auto out = c.compute(0.001, y, x, path.evaluate(0.001));
+    c.advance_state(0.001, 1e-3, y, x, path.evaluate(0.001));
+    const auto out2 = c.compute(0.002, y, x, path.evaluate(0.002));
     daectl::testing::do_not_optimize(&out);
     daectl::testing::do_not_optimize(&out2);
     EXPECT_EQ(out.status, daectl::ControlStatus::kOk);
@@ -52,16 +54,16 @@ TEST(PkmAllocations, ControllersComputeWithoutHeapAllocation) {
   for (auto acc : {CompensatorAcceleration::kDesired, CompensatorAcceleration::kDelayedMeasured}) {
     DntsmcGains g;
     g.compensator_acceleration = acc;
-    expect_hot_path_allocation_free(DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, comp, g));
+    expect_hot_path_allocation_free(DecoupledNtsmc<RbfCompensation>(model, comp, g));
     daectl::controllers::PkmSmcGains sg;
     sg.compensator_acceleration = acc;
-    expect_hot_path_allocation_free(PkmSmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, comp, sg));
+    expect_hot_path_allocation_free(PkmSmc<RbfCompensation>(model, comp, sg));
   }
   expect_hot_path_allocation_free(
-      DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, comp, DntsmcGains::corrected()));
+      DecoupledNtsmc<RbfCompensation>(model, comp, DntsmcGains::corrected()));
   using Adaptive = daectl::controllers::AdaptiveRbfCompensation<40>;
   expect_hot_path_allocation_free(
-      DecoupledNtsmc<PkmCircle, Adaptive>(model, PkmCircle{}, Adaptive(comp.network(), 1.0, 0.1)));
+      DecoupledNtsmc<Adaptive>(model, Adaptive(comp.network(), 1.0, 0.1)));
   daectl::testing::ScopedAllocationCounter control;
   auto* p = new double(1.0);
   daectl::testing::do_not_optimize(p);
@@ -71,14 +73,14 @@ TEST(PkmAllocations, ControllersComputeWithoutHeapAllocation) {
 
 TEST(PkmAllocations, SampledLoopAllocatesNothingPerSample) {
   const Model model;
-  const DecoupledNtsmc<PkmCircle, RbfCompensation> c(model, PkmCircle{}, small_compensator(model));
+  const DecoupledNtsmc<RbfCompensation> c(model, small_compensator(model));
   daectl::sim::LoopSettings s;
   s.duration = 0.2;
   s.restart = daectl::sim::RestartPolicy::kShiftHistory;
   daectl::sim::Disturbances<3> d;
   d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 1);
   daectl::testing::SampleWindowAllocationCounter window(20, 180);
-  (void)daectl::sim::simulate(model, c, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
+  (void)daectl::sim::simulate(model, c, PkmCircle{}, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
                               [&](const auto& sample) { window.observe(sample.index); });
   EXPECT_TRUE(window.reached_end());
   EXPECT_EQ(window.count(), 0u);

@@ -3,13 +3,15 @@
 // τ_d = 0.005·randn, the printed initial pose. The three controllers of the paper track the
 // circle; the compensator reduces the DNTSMC error; the corrected exponent γ = 7/9 converges in
 // finite time to the noise floor while the printed 9/7 does not; the history shift used by the
-// loop agrees with a re-initialized reference solution.
+// loop agrees with a re-initialized reference solution. The circle is the loop's reference input:
+// the controllers follow the samples the loop hands them, the observer reads the same ones.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "daectl/controllers/decoupled_ntsmc.hpp"
@@ -30,8 +32,9 @@ using daectl::controllers::RbfCompensation;
 using daectl::trajectories::PkmCircle;
 using Model = daectl::models::SliderPm3<double>;
 
-static_assert(daectl::SampledController<DecoupledNtsmc<PkmCircle, RbfCompensation>, 3, 0, 4>);
-static_assert(daectl::SampledController<PkmSmc<PkmCircle, RbfCompensation>, 3, 0, 4>);
+static_assert(daectl::SampledController<DecoupledNtsmc<RbfCompensation>, 3, 0, 4>);
+static_assert(daectl::SampledController<PkmSmc<RbfCompensation>, 3, 0, 4>);
+static_assert(std::is_same_v<DecoupledNtsmc<RbfCompensation>::Reference, daectl::trajectories::TaskSample>);
 
 const RbfCompensation& trained_compensator() {
   static const RbfCompensation comp(daectl::controllers::train_compensator(Model{}).network);
@@ -43,6 +46,7 @@ struct PkmRun {
   double max_force_after_half_second = 0.0;
   double last_time_above_floor = 0.0;  ///< last sample with max_i |e_i| > 1e-5
   std::vector<Vector3d> q;             ///< every sample
+  long samples_with_other_reference = 0;  ///< observed reference ≠ the circle's value at t
 };
 
 template <class Controller>
@@ -59,9 +63,11 @@ PkmRun run(const Controller& controller, double duration = 4.0,
   daectl::sim::Disturbances<3> d;
   d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 2015);  // §10: τ_d = 0.005·randn, held
   PkmRun r;
-  daectl::sim::simulate(plant, controller, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
+  daectl::sim::simulate(plant, controller, path, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
                         [&](const auto& sample) {
-                          const Vector3d e = (path.evaluate(sample.t).position - sample.q).cwiseAbs();
+                          const daectl::trajectories::TaskSample& ref = sample.reference;  // what the law followed
+                          if (ref.position != path.evaluate(sample.t).position) ++r.samples_with_other_reference;
+                          const Vector3d e = (ref.position - sample.q).cwiseAbs();
                           if (sample.t >= window_start) r.max_error_after_1s = r.max_error_after_1s.cwiseMax(e);
                           if (sample.t >= 0.5) {
                             r.max_force_after_half_second =
@@ -80,9 +86,10 @@ TEST(PkmClosedLoop, AllThreeControllersTrackTheCircle) {
   // adaptation d̂ alone, and the test only asks for a bounded error below the initial 15 mm / the
   // circle's radius, with β within 0.05 rad (docs/theory/slider-pkm.md §9 expects ≈ (7.5e-4, 6.1e-3, 1.7e-2)).
   const Model model;
-  const PkmRun with = run(DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, trained_compensator()));
-  const PkmRun without = run(DecoupledNtsmc<PkmCircle, NoCompensation>(model, PkmCircle{}, NoCompensation{}));
-  const PkmRun smc = run(PkmSmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, trained_compensator()));
+  const PkmRun with = run(DecoupledNtsmc<RbfCompensation>(model, trained_compensator()));
+  const PkmRun without = run(DecoupledNtsmc<NoCompensation>(model, NoCompensation{}));
+  const PkmRun smc = run(PkmSmc<RbfCompensation>(model, trained_compensator()));
+  EXPECT_EQ(with.samples_with_other_reference + smc.samples_with_other_reference, 0);
   RecordProperty("dntsmc_rbf", ::testing::PrintToString(with.max_error_after_1s.transpose()));
   RecordProperty("dntsmc_none", ::testing::PrintToString(without.max_error_after_1s.transpose()));
   RecordProperty("smc_rbf", ::testing::PrintToString(smc.max_error_after_1s.transpose()));
@@ -111,9 +118,9 @@ TEST(PkmClosedLoop, CorrectedExponentConvergesInFiniteTimeToTheNoiseFloor) {
   ASSERT_LT(corrected.terminal_time(0, 0.015), 0.06);
   DntsmcGains printed_exponent;
   printed_exponent.intermediate_bound.setZero();
-  const PkmRun fast = run(DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, trained_compensator(), corrected), 2.0);
+  const PkmRun fast = run(DecoupledNtsmc<RbfCompensation>(model, trained_compensator(), corrected), 2.0);
   const PkmRun slow =
-      run(DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, trained_compensator(), printed_exponent), 2.0);
+      run(DecoupledNtsmc<RbfCompensation>(model, trained_compensator(), printed_exponent), 2.0);
   RecordProperty("last_time_above_1e-5_gamma_7_9", std::to_string(fast.last_time_above_floor));
   RecordProperty("last_time_above_1e-5_gamma_9_7", std::to_string(slow.last_time_above_floor));
   EXPECT_LT(fast.last_time_above_floor, 0.2);
@@ -129,9 +136,9 @@ TEST(PkmClosedLoop, OnlineWeightLawLearnsAMismatchedPlant) {
   const Model plant(model.params().with_inertia_scale(1.2));
   const auto network = daectl::controllers::train_compensator(model).network;
   using Adaptive = daectl::controllers::AdaptiveRbfCompensation<200>;
-  const PkmRun fixed = run(DecoupledNtsmc<PkmCircle, RbfCompensation>(model, PkmCircle{}, RbfCompensation(network)), 12.0,
+  const PkmRun fixed = run(DecoupledNtsmc<RbfCompensation>(model, RbfCompensation(network)), 12.0,
                            daectl::sim::RestartPolicy::kShiftHistory, 1e-8, plant, 8.0);
-  const PkmRun adaptive = run(DecoupledNtsmc<PkmCircle, Adaptive>(model, PkmCircle{}, Adaptive(network, 1.0)), 12.0,
+  const PkmRun adaptive = run(DecoupledNtsmc<Adaptive>(model, Adaptive(network, 1.0)), 12.0,
                               daectl::sim::RestartPolicy::kShiftHistory, 1e-8, plant, 8.0);
   RecordProperty("fixed", ::testing::PrintToString(fixed.max_error_after_1s.transpose()));
   RecordProperty("adaptive", ::testing::PrintToString(adaptive.max_error_after_1s.transpose()));
@@ -146,7 +153,7 @@ TEST(PkmClosedLoop, HistoryShiftAgreesWithReinitializedReference) {
   // rtol 1e-11. 1 s of DNTSMC with compensator, rtol 1e-8: the trajectories agree to 1e-7 m/rad,
   // 100 × below the tracking error they are used to measure.
   const Model model;
-  const DecoupledNtsmc<PkmCircle, RbfCompensation> c(model, PkmCircle{}, trained_compensator());
+  const DecoupledNtsmc<RbfCompensation> c(model, trained_compensator());
   const PkmRun shifted = run(c, 1.0);
   const PkmRun reference = run(c, 1.0, daectl::sim::RestartPolicy::kReinitialize, 1e-11);
   ASSERT_EQ(shifted.q.size(), reference.q.size());

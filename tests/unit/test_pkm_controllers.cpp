@@ -2,7 +2,9 @@
 // docs/theory/slider-pkm.md §5–§8, §12): the reaching laws hold on the decoupled model (ṡ by
 // central differences along the closed-loop motion), the forces realise τ with minimum norm, the
 // leaky integral and the adaptation advance as their ODEs, the singular-term guard, the
-// compensator's acceleration inputs and training accuracy, failures and invalid gains.
+// compensator's acceleration inputs and training accuracy, failures and invalid gains; the laws
+// follow the reference sample they are given (the one the loop hands them) and repeat the laws
+// that owned their reference.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,6 +17,7 @@
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
+#include "daectl/core/bound_reference.hpp"
 #include "daectl/models/slider_pm3.hpp"
 #include "daectl/trajectories/pkm_paths.hpp"
 #include "tests/support/eigen_testing.hpp"
@@ -33,8 +36,13 @@ using daectl::controllers::PkmMeasurement;
 using daectl::controllers::PkmSmc;
 using daectl::controllers::PkmSmcGains;
 using daectl::trajectories::PkmCircle;
+using daectl::trajectories::PkmSquare;
+using daectl::trajectories::TaskSample;
 using Model = daectl::models::SliderPm3<double>;
 using Forces = daectl::Vector<double, 4>;
+
+/// The reference sample of the default circle at t, the input the laws follow.
+TaskSample circle(double t) { return PkmCircle{}.evaluate(t); }
 
 PkmMeasurement measurement(const Vector3d& q, const Vector3d& v) {
   PkmMeasurement y;
@@ -59,7 +67,7 @@ Vector3d sliding_rate(const Controller& c, double t, const PkmMeasurement& y, co
   const double h = 1e-6;
   auto s_at = [&](double dt) {
     const PkmMeasurement yy = measurement(y.q + dt * y.v + 0.5 * dt * dt * a, y.v + dt * a);
-    return Vector3d(c.terms(t + dt, yy, x).sliding);
+    return Vector3d(c.terms(t + dt, yy, x, circle(t + dt)).sliding);
   };
   return (s_at(h) - s_at(-h)) / (2.0 * h);
 }
@@ -77,12 +85,12 @@ TEST(DecoupledNtsmc, ReachingLawHoldsOnTheDecoupledModelWithoutIntermediateVaria
     DntsmcGains g;
     g.gamma.setConstant(gamma);
     g.intermediate_bound.setZero();
-    const DecoupledNtsmc<PkmCircle, ModelCompensation> c(model, PkmCircle{}, ModelCompensation(model), g);
+    const DecoupledNtsmc<ModelCompensation> c(model, ModelCompensation(model), g);
     const PkmMeasurement y = measurement(kQ, kV);
-    DecoupledNtsmc<PkmCircle, ModelCompensation>::State x = c.initial_state(0.3, y);
+    DecoupledNtsmc<ModelCompensation>::State x = c.initial_state(0.3, y, circle(0.3));
     x.segment<3>(0) << 0.02, -0.01, 0.004;   // ρ
     x.segment<3>(3) << 0.3, -0.2, 0.1;       // d̂
-    const auto e = c.terms(0.3, y, x);
+    const auto e = c.terms(0.3, y, x, circle(0.3));
     ASSERT_EQ(e.status, ControlStatus::kOk);
     const Vector3d a = decoupled_acceleration(model, y, e, x.segment<3>(3));
     Vector3d expected;
@@ -97,11 +105,11 @@ TEST(DecoupledNtsmc, ReachingLawHoldsWhereTheIntermediateVariablesAreSaturated) 
   const Model model;
   DntsmcGains g;
   g.boundary_layer.setConstant(1e-4);
-  const DecoupledNtsmc<PkmCircle, NoCompensation> c(model, PkmCircle{}, NoCompensation{}, g);
+  const DecoupledNtsmc<NoCompensation> c(model, NoCompensation{}, g);
   const PkmMeasurement y = measurement(kQ, kV);
-  auto x = c.initial_state(0.3, y);
+  auto x = c.initial_state(0.3, y, circle(0.3));
   x.segment<3>(3) << -0.1, 0.25, 0.05;
-  const auto e = c.terms(0.3, y, x);
+  const auto e = c.terms(0.3, y, x, circle(0.3));
   ASSERT_EQ(e.status, ControlStatus::kOk);
   ASSERT_GT(std::abs(e.sliding[1]), 10 * g.boundary_layer[0]);
   ASSERT_GT(std::abs(e.sliding[2]), 10 * g.boundary_layer[1]);
@@ -115,9 +123,9 @@ TEST(DecoupledNtsmc, SurfacesFollowEquations24And25) {
   const Model model;
   const DntsmcGains g;
   const PkmCircle path;
-  const DecoupledNtsmc<PkmCircle, NoCompensation> c(model, path, NoCompensation{}, g);
+  const DecoupledNtsmc<NoCompensation> c(model, NoCompensation{}, g);
   const PkmMeasurement y = measurement(kQ, kV);
-  const auto e = c.terms(0.3, y, c.initial_state(0.3, y));
+  const auto e = c.terms(0.3, y, c.initial_state(0.3, y, circle(0.3)), circle(0.3));
   const auto r = path.evaluate(0.3);
   const Vector3d err = r.position - kQ, derr = r.velocity - kV;  // desired minus actual (§5)
   const auto sig = [](double v, double p) { return std::pow(std::abs(v), p) * sgn(v); };
@@ -134,13 +142,13 @@ TEST(DecoupledNtsmc, SurfacesFollowEquations24And25) {
 TEST(DecoupledNtsmc, ForcesRealiseTheGeneralizedForceWithMinimumNorm) {
   // §3, §12: Jᵀ F = τ and F ⟂ null(Jᵀ) (the minimum-norm solution).
   const Model model;
-  const DecoupledNtsmc<PkmCircle, ModelCompensation> c(model, PkmCircle{}, ModelCompensation(model));
+  const DecoupledNtsmc<ModelCompensation> c(model, ModelCompensation(model));
   const PkmMeasurement y = measurement(kQ, kV);
-  const auto e = c.terms(0.3, y, c.initial_state(0.3, y));
+  const auto e = c.terms(0.3, y, c.initial_state(0.3, y, circle(0.3)), circle(0.3));
   ASSERT_EQ(e.status, ControlStatus::kOk);
   EXPECT_EIGEN_NEAR(model.input_matrix(kQ) * e.forces, e.tau, 1e-9, 1e-12);
   EXPECT_NEAR(model.internal_force_direction(kQ).dot(e.forces), 0.0, 1e-9 * e.forces.norm());
-  EXPECT_EIGEN_NEAR(c.compute(0.3, y, c.initial_state(0.3, y)).u, e.forces, 0.0, 0.0);
+  EXPECT_EIGEN_NEAR(c.compute(0.3, y, c.initial_state(0.3, y, circle(0.3)), circle(0.3)).u, e.forces, 0.0, 0.0);
   // τ = τ_DNTSMC + τ̂_c with the exact τ_cc + G (§6.5).
   EXPECT_EIGEN_NEAR(e.tau_compensation, daectl::controllers::coupling_and_gravity(model, kQ, kV, e.desired_acceleration),
                     1e-12, 1e-14);
@@ -152,15 +160,15 @@ TEST(DecoupledNtsmc, AdvanceStateIntegratesTheLeakyIntegralAndTheAdaptation) {
   const Model model;
   DntsmcGains g;
   g.integral_leak << -1.0, -5.0, 0.0;
-  const DecoupledNtsmc<PkmCircle, NoCompensation> c(model, PkmCircle{}, NoCompensation{}, g);
+  const DecoupledNtsmc<NoCompensation> c(model, NoCompensation{}, g);
   const PkmMeasurement y = measurement(kQ, kV);
-  auto x = c.initial_state(0.3, y);
+  auto x = c.initial_state(0.3, y, circle(0.3));
   x.segment<3>(0) << 0.01, -0.02, 0.03;
   x.segment<3>(3) << 0.1, 0.2, -0.3;
   const auto before = x;
-  const Vector3d s = c.terms(0.3, y, x).sliding;
+  const Vector3d s = c.terms(0.3, y, x, circle(0.3)).sliding;
   const double ts = 0.01;
-  ASSERT_EQ(c.advance_state(0.3, ts, y, x), ControlStatus::kOk);
+  ASSERT_EQ(c.advance_state(0.3, ts, y, x, circle(0.3)), ControlStatus::kOk);
   Vector3d rho = before.segment<3>(0);
   const int steps = 100000;
   for (int k = 0; k < steps; ++k) rho += (ts / steps) * (g.integral_leak.cwiseProduct(rho) + s);
@@ -177,23 +185,24 @@ TEST(DecoupledNtsmc, SingularTermIsGuardedForExponentsBelowOne) {
   const PkmCircle path;
   DntsmcGains g = DntsmcGains::corrected();
   g.intermediate_bound.setZero();
-  const DecoupledNtsmc<PkmCircle, NoCompensation> c(model, path, NoCompensation{}, g);
+  const DecoupledNtsmc<NoCompensation> c(model, NoCompensation{}, g);
   const Vector3d on_path = path.evaluate(0.3).position;
   const PkmMeasurement y = measurement(on_path, kV);
-  const auto e = c.terms(0.3, y, c.initial_state(0.3, y));
+  const auto e = c.terms(0.3, y, c.initial_state(0.3, y, circle(0.3)), circle(0.3));
   ASSERT_EQ(e.status, ControlStatus::kOk);
   const double expected = 30.0 * (7.0 / 9.0) * std::pow(1e-9, 7.0 / 9.0 - 1.0);
   EXPECT_EIGEN_NEAR(e.terminal_factor, Vector3d::Constant(expected), 0.0, 1e-12);
   g.singular_gain_limit = 500.0;
-  const DecoupledNtsmc<PkmCircle, NoCompensation> clamped(model, path, NoCompensation{}, g);
-  EXPECT_EIGEN_NEAR(clamped.terms(0.3, y, clamped.initial_state(0.3, y)).terminal_factor, Vector3d::Constant(500.0),
-                    0.0, 0.0);
+  const DecoupledNtsmc<NoCompensation> clamped(model, NoCompensation{}, g);
+  EXPECT_EIGEN_NEAR(clamped.terms(0.3, y, clamped.initial_state(0.3, y, circle(0.3)), circle(0.3)).terminal_factor,
+                    Vector3d::Constant(500.0), 0.0, 0.0);
   // γ ≥ 1 needs no guard: at e = z the factor is 0 for γ > 1.
-  const DecoupledNtsmc<PkmCircle, NoCompensation> regular(model, path, NoCompensation{}, DntsmcGains{});
+  const DecoupledNtsmc<NoCompensation> regular(model, NoCompensation{}, DntsmcGains{});
   DntsmcGains zero_zu;
   zero_zu.intermediate_bound.setZero();
-  const DecoupledNtsmc<PkmCircle, NoCompensation> regular0(model, path, NoCompensation{}, zero_zu);
-  EXPECT_EIGEN_NEAR(regular0.terms(0.3, y, regular0.initial_state(0.3, y)).terminal_factor, Vector3d::Zero(), 0.0, 0.0);
+  const DecoupledNtsmc<NoCompensation> regular0(model, NoCompensation{}, zero_zu);
+  EXPECT_EIGEN_NEAR(regular0.terms(0.3, y, regular0.initial_state(0.3, y, circle(0.3)), circle(0.3)).terminal_factor,
+                    Vector3d::Zero(), 0.0, 0.0);
 }
 
 TEST(DecoupledNtsmc, TerminalTimeOfEquation28) {
@@ -210,13 +219,13 @@ TEST(DecoupledNtsmc, IntermediateRateOptions) {
   for (IntermediateRate rate : {IntermediateRate::kFiltered, IntermediateRate::kBackDifference}) {
     DntsmcGains g;
     g.intermediate_rate = rate;
-    const DecoupledNtsmc<PkmCircle, NoCompensation> c(model, PkmCircle{}, NoCompensation{}, g);
+    const DecoupledNtsmc<NoCompensation> c(model, NoCompensation{}, g);
     const PkmMeasurement y = measurement(kQ, kV);
-    auto x = c.initial_state(0.3, y);
-    EXPECT_EIGEN_NEAR(c.terms(0.3, y, x).intermediate_rate, Vector3d::Zero(), 1e-15, 0.0);
+    auto x = c.initial_state(0.3, y, circle(0.3));
+    EXPECT_EIGEN_NEAR(c.terms(0.3, y, x, circle(0.3)).intermediate_rate, Vector3d::Zero(), 1e-15, 0.0);
     x.segment<2>(10) << 1e-3, -2e-3;
     x[9] = 0.299;
-    const auto e = c.terms(0.3, y, x);
+    const auto e = c.terms(0.3, y, x, circle(0.3));
     const double denom = rate == IntermediateRate::kFiltered ? g.rate_filter_time_constant : 0.001;
     EXPECT_NEAR(e.intermediate_rate[0], (e.intermediate[0] - 1e-3) / denom, 1e-9);
     EXPECT_NEAR(e.intermediate_rate[1], (e.intermediate[1] + 2e-3) / denom, 1e-9);
@@ -230,10 +239,10 @@ TEST(PkmSmc, ReachingLawHoldsOnTheDecoupledModel) {
   for (double phi : {0.0, 0.05}) {
     PkmSmcGains g;
     g.boundary_layer = phi;
-    const PkmSmc<PkmCircle, ModelCompensation> c(model, PkmCircle{}, ModelCompensation(model), g);
+    const PkmSmc<ModelCompensation> c(model, ModelCompensation(model), g);
     const PkmMeasurement y = measurement(kQ, kV);
-    const auto x = c.initial_state(0.3, y);
-    const auto e = c.terms(0.3, y, x);
+    const auto x = c.initial_state(0.3, y, circle(0.3));
+    const auto e = c.terms(0.3, y, x, circle(0.3));
     ASSERT_EQ(e.status, ControlStatus::kOk);
     const Vector3d a = decoupled_acceleration(model, y, e, Vector3d::Zero());
     Vector3d expected;
@@ -254,49 +263,123 @@ TEST(PkmControllers, DelayedMeasuredAccelerationFeedsTheBackDifferenceToTheCompe
   g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
   PkmSmcGains sg;
   sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
-  const DecoupledNtsmc<PkmCircle, ModelCompensation> c(model, PkmCircle{}, ModelCompensation(model), g);
-  const PkmSmc<PkmCircle, ModelCompensation> smc(model, PkmCircle{}, ModelCompensation(model), sg);
+  const DecoupledNtsmc<ModelCompensation> c(model, ModelCompensation(model), g);
+  const PkmSmc<ModelCompensation> smc(model, ModelCompensation(model), sg);
   const PkmMeasurement y0 = measurement(kQ, kV);
-  auto x = c.initial_state(0.3, y0);
-  auto xs = smc.initial_state(0.3, y0);
+  auto x = c.initial_state(0.3, y0, circle(0.3));
+  auto xs = smc.initial_state(0.3, y0, circle(0.3));
   const Vector3d zero_acc = daectl::controllers::coupling_and_gravity(model, kQ, kV, Vector3d::Zero());
-  EXPECT_EIGEN_NEAR(c.terms(0.3, y0, x).tau_compensation, zero_acc, 1e-12, 1e-14);
-  EXPECT_EIGEN_NEAR(smc.terms(0.3, y0, xs).tau_compensation, zero_acc, 1e-12, 1e-14);
-  ASSERT_EQ(c.advance_state(0.3, 1e-3, y0, x), ControlStatus::kOk);
-  smc.advance_state(0.3, 1e-3, y0, xs);
+  EXPECT_EIGEN_NEAR(c.terms(0.3, y0, x, circle(0.3)).tau_compensation, zero_acc, 1e-12, 1e-14);
+  EXPECT_EIGEN_NEAR(smc.terms(0.3, y0, xs, circle(0.3)).tau_compensation, zero_acc, 1e-12, 1e-14);
+  ASSERT_EQ(c.advance_state(0.3, 1e-3, y0, x, circle(0.3)), ControlStatus::kOk);
+  smc.advance_state(0.3, 1e-3, y0, xs, circle(0.3));
   const Vector3d v1 = kV + Vector3d(1e-4, -2e-4, 3e-4);
   const PkmMeasurement y1 = measurement(kQ + 1e-3 * kV, v1);
   const Vector3d a = (v1 - kV) / 1e-3;
   const Vector3d expected = daectl::controllers::coupling_and_gravity(model, y1.q, v1, a);
-  EXPECT_EIGEN_NEAR(c.terms(0.301, y1, x).tau_compensation, expected, 1e-9, 1e-12);
-  EXPECT_EIGEN_NEAR(smc.terms(0.301, y1, xs).tau_compensation, expected, 1e-9, 1e-12);
+  EXPECT_EIGEN_NEAR(c.terms(0.301, y1, x, circle(0.301)).tau_compensation, expected, 1e-9, 1e-12);
+  EXPECT_EIGEN_NEAR(smc.terms(0.301, y1, xs, circle(0.301)).tau_compensation, expected, 1e-9, 1e-12);
 }
 
 TEST(PkmControllers, AdvanceStateRefusesANonFiniteMeasurementAndKeepsTheState) {
   // Both laws keep the velocity memory of the delayed acceleration; DNTSMC also integrates ρ
   // and d̂. A NaN velocity must not enter that memory: the status says so and x stays.
   const Model model;
-  const DecoupledNtsmc<PkmCircle, ModelCompensation> c(model, PkmCircle{}, ModelCompensation(model), DntsmcGains{});
-  const PkmSmc<PkmCircle, ModelCompensation> smc(model, PkmCircle{}, ModelCompensation(model), PkmSmcGains{});
+  const DecoupledNtsmc<ModelCompensation> c(model, ModelCompensation(model), DntsmcGains{});
+  const PkmSmc<ModelCompensation> smc(model, ModelCompensation(model), PkmSmcGains{});
   PkmMeasurement bad = measurement(kQ, kV);
   bad.v(1) = std::nan("");
-  auto x = c.initial_state(0.3, measurement(kQ, kV));
-  auto xs = smc.initial_state(0.3, measurement(kQ, kV));
+  auto x = c.initial_state(0.3, measurement(kQ, kV), circle(0.3));
+  auto xs = smc.initial_state(0.3, measurement(kQ, kV), circle(0.3));
   const auto x_before = x;
   const auto xs_before = xs;
-  EXPECT_EQ(c.advance_state(0.3, 1e-3, bad, x), ControlStatus::kNotFinite);
-  EXPECT_EQ(smc.advance_state(0.3, 1e-3, bad, xs), ControlStatus::kNotFinite);
+  EXPECT_EQ(c.advance_state(0.3, 1e-3, bad, x, circle(0.3)), ControlStatus::kNotFinite);
+  EXPECT_EQ(smc.advance_state(0.3, 1e-3, bad, xs, circle(0.3)), ControlStatus::kNotFinite);
   EXPECT_TRUE(x == x_before);
   EXPECT_TRUE(xs == xs_before);
-  EXPECT_EQ(smc.advance_state(0.3, 1e-3, measurement(kQ, kV), xs), ControlStatus::kOk);
-  EXPECT_EIGEN_NEAR(xs.segment<3>(PkmSmc<PkmCircle, ModelCompensation>::kPreviousVelocity), kV, 0.0, 0.0);
+  EXPECT_EQ(smc.advance_state(0.3, 1e-3, measurement(kQ, kV), xs, circle(0.3)), ControlStatus::kOk);
+  EXPECT_EIGEN_NEAR(xs.segment<3>(PkmSmc<ModelCompensation>::kPreviousVelocity), kV, 0.0, 0.0);
+}
+
+TEST(PkmControllers, ALawGivenAReferenceSampleRepeatsTheLawThatOwnedItsReference) {
+  // The laws used to evaluate their own path at t; given that path's sample at t they must
+  // compute what they computed then. The numbers were printed (17 digits) by the laws that
+  // owned a PkmCircle / PkmSquare (commit edb11c6), at a state off the path with every option
+  // that reads the reference or the state: delayed acceleration, filtered ż, boundary layer.
+  const Model model;
+  const PkmMeasurement y = measurement(kQ, kV);
+  DntsmcGains g;
+  g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
+  g.intermediate_rate = IntermediateRate::kFiltered;
+  const DecoupledNtsmc<ModelCompensation> c(model, ModelCompensation(model), g);
+  auto x = c.initial_state(0.3, y, circle(0.3));
+  x.segment<3>(0) << 0.02, -0.01, 0.004;
+  x.segment<3>(3) << 0.3, -0.2, 0.1;
+  x.segment<3>(6) << 0.049, -0.031, 0.021;
+  x[9] = 0.299;
+  EXPECT_EIGEN_NEAR(c.compute(0.3, y, x, circle(0.3)).u,
+                    Forces(-582.07152802456778, 1068.5312813966984, 344.17476078715754, -1723.7334979745478), 0.0,
+                    1e-13);
+  ASSERT_EQ(c.advance_state(0.3, 1e-3, y, x, circle(0.3)), ControlStatus::kOk);
+  daectl::Vector<double, 12> x_then;
+  x_then << 0.020087164056227551, -0.0099870434503224262, 0.0040954432970775724, 0.29892792354480657,
+      -0.20002963029032128, 0.099005089733202781, 0.05, -0.03, 0.02, 0.3, 5.3334522578281369e-05,
+      0.0017908384802349925;
+  EXPECT_EIGEN_NEAR(x, x_then, 0.0, 1e-13);
+
+  daectl::trajectories::PkmSquareParams sp;
+  sp.laps = 1;
+  const PkmSquare square(sp);
+  PkmSmcGains sg;
+  sg.boundary_layer = 0.05;
+  sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
+  const PkmSmc<ModelCompensation> smc(model, ModelCompensation(model), sg);
+  auto xs = smc.initial_state(1.7, y, square.evaluate(1.7));
+  xs << 0.049, -0.031, 0.021, 1.699;
+  EXPECT_EIGEN_NEAR(smc.compute(1.7, y, xs, square.evaluate(1.7)).u,
+                    Forces(1910.0649239006937, -1655.8005099139302, 580.52137012058688, 3723.85268124615), 0.0, 1e-13);
+}
+
+TEST(PkmControllers, OneLawFollowsAnyTaskReferenceAndOnlyTheSampleItIsGiven) {
+  // The same controller object follows the circle and the square; bound to a generator
+  // (bind_reference) it computes bit for bit what it computes from that generator's sample; a
+  // non-finite sample is refused with the reason.
+  const Model model;
+  const PkmSquare square;
+  const DecoupledNtsmc<ModelCompensation> c(model, ModelCompensation(model));
+  const PkmSmc<ModelCompensation> smc(model, ModelCompensation(model));
+  const PkmMeasurement y = measurement(kQ, kV);
+  const auto x = c.initial_state(0.3, y, circle(0.3));
+  const auto xs = smc.initial_state(0.3, y, circle(0.3));
+  const Forces on_circle = c.compute(0.3, y, x, circle(0.3)).u;
+  const Forces on_square = c.compute(0.3, y, x, square.evaluate(0.3)).u;
+  EXPECT_GT((on_circle - on_square).norm(), 1.0);
+  EXPECT_TRUE(daectl::bind_reference(c, PkmCircle{}).compute(0.3, y, x).u == on_circle);
+  EXPECT_TRUE(daectl::bind_reference(c, square).compute(0.3, y, x).u == on_square);
+  EXPECT_TRUE(daectl::bind_reference(smc, square).compute(0.3, y, xs).u ==
+              smc.compute(0.3, y, xs, square.evaluate(0.3)).u);
+  EXPECT_EQ(c.terms(0.3, y, x, square.evaluate(0.3)).desired_position, square.evaluate(0.3).position);
+  // The time argument does not select the reference: the sample does.
+  EXPECT_TRUE(c.terms(0.3, y, x, circle(1.1)).error == Vector3d(circle(1.1).position - kQ));
+
+  TaskSample bad = circle(0.3);
+  bad.acceleration[1] = std::nan("");
+  EXPECT_EQ(c.compute(0.3, y, x, bad).status, ControlStatus::kReferenceUnavailable);
+  EXPECT_EQ(smc.compute(0.3, y, xs, bad).status, ControlStatus::kReferenceUnavailable);
+  EXPECT_TRUE(c.compute(0.3, y, x, bad).u.isZero());
+  auto x_kept = x;
+  EXPECT_EQ(c.advance_state(0.3, 1e-3, y, x_kept, bad), ControlStatus::kReferenceUnavailable);
+  EXPECT_TRUE(x_kept == x);
+  EXPECT_NE(c.describe_failure(0.3, y, x, bad).find("the reference is not finite at t = 0.3 s"), std::string::npos)
+      << c.describe_failure(0.3, y, x, bad);
+  EXPECT_THROW((void)c.initial_state(0.3, y, bad), std::domain_error);
 }
 
 TEST(PkmControllers, SingularConfigurationIsReportedWithTheReason) {
   // At j3 = r3 cos β + ζ3 = 0 (β ≈ 0.9475 rad, docs/slider-pm3-model.md) no slider force
   // produces a moment about β: the distribution is singular.
   const Model model;
-  const DecoupledNtsmc<PkmCircle, NoCompensation> c(model, PkmCircle{}, NoCompensation{});
+  const DecoupledNtsmc<NoCompensation> c(model, NoCompensation{});
   double lo = 0.9, hi = 1.0;  // bisection on j3 = J(2, 2)
   for (int k = 0; k < 80; ++k) {
     const double mid = 0.5 * (lo + hi);
@@ -305,19 +388,22 @@ TEST(PkmControllers, SingularConfigurationIsReportedWithTheReason) {
   }
   ASSERT_NEAR(lo, 0.9475, 1e-4);
   const PkmMeasurement y = measurement(Vector3d(0.0, 0.0, lo), Vector3d::Zero());
-  const auto out = c.compute(0.0, y, c.initial_state(0.0, y));
+  const auto out = c.compute(0.0, y, c.initial_state(0.0, y, circle(0.0)), circle(0.0));
   EXPECT_EQ(out.status, ControlStatus::kSingularConfiguration);
   EXPECT_EQ(out.u, Forces::Zero());
-  EXPECT_NE(c.describe_failure(0.0, y, {}).find("parallel"), std::string::npos) << c.describe_failure(0.0, y, {});
+  const std::string why = c.describe_failure(0.0, y, {}, circle(0.0));
+  EXPECT_NE(why.find("parallel"), std::string::npos) << why;
   const PkmMeasurement nan = measurement(Vector3d::Constant(std::nan("")), Vector3d::Zero());
-  EXPECT_EQ(c.compute(0.0, nan, DecoupledNtsmc<PkmCircle, NoCompensation>::State::Zero()).status,
+  EXPECT_EQ(c.compute(0.0, nan, DecoupledNtsmc<NoCompensation>::State::Zero(), circle(0.0)).status,
             ControlStatus::kNotFinite);
-  EXPECT_THROW((void)c.initial_state(0.0, nan), std::domain_error);
-  const PkmSmc<PkmCircle, NoCompensation> smc(model, PkmCircle{}, NoCompensation{});
-  EXPECT_EQ(smc.compute(0.0, y, smc.initial_state(0.0, y)).status, ControlStatus::kSingularConfiguration);
+  EXPECT_THROW((void)c.initial_state(0.0, nan, circle(0.0)), std::domain_error);
+  const PkmSmc<NoCompensation> smc(model, NoCompensation{});
+  EXPECT_EQ(smc.compute(0.0, y, smc.initial_state(0.0, y, circle(0.0)), circle(0.0)).status,
+            ControlStatus::kSingularConfiguration);
   const PkmMeasurement unreachable = measurement(Vector3d(0.3, 0.0, 0.5), Vector3d::Zero());
-  EXPECT_NE(smc.compute(0.0, unreachable, smc.initial_state(0.0, unreachable)).status, ControlStatus::kOk);
-  EXPECT_NE(smc.describe_failure(0.0, unreachable, {}).find("unreachable"), std::string::npos);
+  EXPECT_NE(smc.compute(0.0, unreachable, smc.initial_state(0.0, unreachable, circle(0.0)), circle(0.0)).status,
+            ControlStatus::kOk);
+  EXPECT_NE(smc.describe_failure(0.0, unreachable, {}, circle(0.0)).find("unreachable"), std::string::npos);
 }
 
 std::string gains_error(const DntsmcGains& g) {
@@ -346,7 +432,7 @@ TEST(PkmControllers, InvalidGainsNameTheFieldAndTheValue) {
   g.boundary_layer[1] = 0.0;
   EXPECT_NE(gains_error(g).find("boundary_layer[1] = 0"), std::string::npos);
   const Model model;
-  EXPECT_THROW((DecoupledNtsmc<PkmCircle, NoCompensation>(model, PkmCircle{}, NoCompensation{}, g)),
+  EXPECT_THROW((DecoupledNtsmc<NoCompensation>(model, NoCompensation{}, g)),
                std::invalid_argument);
   PkmSmcGains s;
   s.k[0] = 0.0;
@@ -424,15 +510,15 @@ TEST(PkmCompensator, AdaptiveNetworkStartsAsTheTrainedOneAndFollowsItsWeightLaw)
   EXPECT_THROW(daectl::controllers::AdaptiveRbfCompensation<41>(net, rate), std::invalid_argument);
   EXPECT_THROW(Adaptive(net, -1.0), std::invalid_argument);
   // In the DNTSMC the weights are state entries 12.. and advance with the sample's s.
-  const DecoupledNtsmc<PkmCircle, Adaptive> c(model, PkmCircle{}, adaptive);
-  static_assert(DecoupledNtsmc<PkmCircle, Adaptive>::kNumStates == 12 + 3 * 41);
+  const DecoupledNtsmc<Adaptive> c(model, adaptive);
+  static_assert(DecoupledNtsmc<Adaptive>::kNumStates == 12 + 3 * 41);
   const PkmMeasurement y = measurement(kQ, kV);
-  auto xc = c.initial_state(0.3, y);
+  auto xc = c.initial_state(0.3, y, circle(0.3));
   EXPECT_EQ(xc.tail<3 * 41>(), adaptive.initial_parameters());
-  const auto e = c.terms(0.3, y, xc);
+  const auto e = c.terms(0.3, y, xc, circle(0.3));
   Adaptive::Parameters w2 = adaptive.initial_parameters();
   adaptive.adapt(kQ, kV, e.desired_acceleration, e.sliding, 1e-3, w2);
-  ASSERT_EQ(c.advance_state(0.3, 1e-3, y, xc), ControlStatus::kOk);
+  ASSERT_EQ(c.advance_state(0.3, 1e-3, y, xc, circle(0.3)), ControlStatus::kOk);
   EXPECT_EIGEN_NEAR(xc.tail<3 * 41>(), w2, 0.0, 0.0);
 }
 

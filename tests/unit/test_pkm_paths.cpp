@@ -39,6 +39,9 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 static_assert(noexcept(std::declval<const PkmCircle&>().evaluate(0.0)));
 static_assert(noexcept(std::declval<const PkmSquare&>().evaluate(0.0)));
+// Both are closed-form generators of the PKM controllers' reference input (core/reference.hpp).
+static_assert(daectl::ReferenceGenerator<PkmCircle, TaskSample>);
+static_assert(daectl::ReferenceGenerator<PkmSquare, TaskSample>);
 
 // Independent implementation of the quintic and its derivatives (the test's own reference).
 double s_ref(double u) { return 10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5); }
@@ -735,7 +738,7 @@ TEST(PkmPathsValidation, CircleRejectsEveryInvalidField) {
     std::string prefix;
   };
   const std::vector<Case> cases = {
-      {[](PkmCircleParams& p) { p.amplitude = -0.01; }, "PkmCircleParams.amplitude = -0.01: must be finite and non-negative"},
+      {[](PkmCircleParams& p) { p.amplitude = -0.01; }, "PkmCircleParams.amplitude = -0.01: must be non-negative and finite"},
       {[&](PkmCircleParams& p) { p.amplitude = nan; }, "PkmCircleParams.amplitude = nan: must be"},
       {[&](PkmCircleParams& p) { p.amplitude = inf; }, "PkmCircleParams.amplitude = inf: must be"},
       {[&](PkmCircleParams& p) { p.omega = inf; }, "PkmCircleParams.omega = inf: must be finite"},
@@ -766,33 +769,34 @@ TEST(PkmPathsValidation, SquareRejectsEveryInvalidField) {
     std::string prefix;
   };
   const std::vector<Case> cases = {
-      {[](PkmSquareParams& p) { p.side = 0.0; }, "PkmSquareParams.side = 0: must be finite and positive"},
-      {[](PkmSquareParams& p) { p.side = -0.08; }, "PkmSquareParams.side = -0.08: must be finite and positive"},
+      {[](PkmSquareParams& p) { p.side = 0.0; }, "PkmSquareParams.side = 0: must be positive and finite"},
+      {[](PkmSquareParams& p) { p.side = -0.08; }, "PkmSquareParams.side = -0.08: must be positive and finite"},
       {[&](PkmSquareParams& p) { p.side = nan; }, "PkmSquareParams.side = nan: must be"},
       {[&](PkmSquareParams& p) { p.side = inf; }, "PkmSquareParams.side = inf: must be"},
       {[&](PkmSquareParams& p) { p.centre_y = nan; }, "PkmSquareParams.centre_y = nan: must be finite"},
       {[&](PkmSquareParams& p) { p.centre_z = inf; }, "PkmSquareParams.centre_z = inf: must be finite"},
       {[&](PkmSquareParams& p) { p.beta = -inf; }, "PkmSquareParams.beta = -inf: must be finite"},
-      {[](PkmSquareParams& p) { p.max_speed = 0.0; }, "PkmSquareParams.max_speed = 0: must be finite and positive"},
-      {[](PkmSquareParams& p) { p.max_speed = -0.1; }, "PkmSquareParams.max_speed = -0.1: must be finite and positive"},
+      {[](PkmSquareParams& p) { p.max_speed = 0.0; }, "PkmSquareParams.max_speed = 0: must be positive and finite"},
+      {[](PkmSquareParams& p) { p.max_speed = -0.1; }, "PkmSquareParams.max_speed = -0.1: must be positive and finite"},
       {[&](PkmSquareParams& p) { p.max_speed = inf; }, "PkmSquareParams.max_speed = inf: must be"},
       {[](PkmSquareParams& p) { p.max_acceleration = 0.0; },
-       "PkmSquareParams.max_acceleration = 0: must be finite and positive"},
+       "PkmSquareParams.max_acceleration = 0: must be positive and finite"},
       {[](PkmSquareParams& p) { p.max_acceleration = -1.0; },
-       "PkmSquareParams.max_acceleration = -1: must be finite and positive"},
+       "PkmSquareParams.max_acceleration = -1: must be positive and finite"},
       {[&](PkmSquareParams& p) { p.max_acceleration = nan; },
-       "PkmSquareParams.max_acceleration = nan: must be finite and positive"},
+       "PkmSquareParams.max_acceleration = nan: must be positive and finite"},
       {[&](PkmSquareParams& p) { p.max_acceleration = inf; },
-       "PkmSquareParams.max_acceleration = inf: must be finite and positive"},
+       "PkmSquareParams.max_acceleration = inf: must be positive and finite"},
       {[](PkmSquareParams& p) { p.laps = 0; }, "PkmSquareParams.laps = 0: must be at least 1"},
       {[](PkmSquareParams& p) { p.laps = -3; }, "PkmSquareParams.laps = -3: must be at least 1"},
-      {[](PkmSquareParams& p) { p.lap_pause = -0.5; }, "PkmSquareParams.lap_pause = -0.5: must be finite and non-negative"},
+      {[](PkmSquareParams& p) { p.lap_pause = -0.5; }, "PkmSquareParams.lap_pause = -0.5: must be non-negative and finite"},
       {[&](PkmSquareParams& p) { p.lap_pause = inf; }, "PkmSquareParams.lap_pause = inf: must be"},
       {[](PkmSquareParams& p) {
          p.side = 1e300;
          p.max_speed = 1e-300;
        },
-       "PkmSquareParams.max_speed = 1e-300: with side = 1e+300 and max_acceleration = 0.2 the duration is not finite"},
+       "PkmSquareParams.max_speed = 1e-300: must be large enough for a finite duration with side = 1e+300 and "
+       "max_acceleration = 0.2"},
   };
   for (const Case& c : cases) {
     PkmSquareParams p;

@@ -56,6 +56,10 @@
 ///
 /// `advance_state` integrates ρ exactly with s held (ρ ← e^{k_f Ts}ρ + (e^{k_f Ts} − 1)/k_f · s) and
 /// d̂ by Euler. compute() is noexcept and allocation-free.
+///
+/// The law does not own its reference: it follows a `trajectories::TaskSample` (q_d, q̇_d, q̈_d)
+/// handed to it as the last argument at each sample (core/reference.hpp), e.g. from
+/// `PkmCircle` or `PkmSquare` given to `sim::ClosedLoop` / `sim::simulate`.
 
 #include <algorithm>
 #include <cmath>
@@ -65,12 +69,15 @@
 #include <string>
 #include <utility>
 
+#include "daectl/controllers/detail/pkm_law_support.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
-#include "daectl/controllers/pkm_controller_support.hpp"
+#include "daectl/controllers/pkm_law_terms.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/slider_pm3.hpp"
+#include "daectl/trajectories/pkm_paths.hpp"
 
 namespace daectl::controllers {
 
@@ -116,21 +123,18 @@ struct DntsmcGains {
 
   /// Throws std::invalid_argument naming the field, the index and the value.
   void validate() const {
-    using pkm_detail::Sign;
-    pkm_detail::require("DntsmcGains", "lambda", lambda, Sign::kPositive);
-    pkm_detail::require("DntsmcGains", "gamma", gamma, Sign::kPositive);
-    pkm_detail::require("DntsmcGains", "intermediate_bound", intermediate_bound, Sign::kNonNegative);
-    pkm_detail::require("DntsmcGains", "boundary_layer", boundary_layer, Sign::kPositive);
-    pkm_detail::require("DntsmcGains", "k", k, Sign::kPositive);
-    pkm_detail::require("DntsmcGains", "switching_gain", switching_gain, Sign::kNonNegative);
-    pkm_detail::require("DntsmcGains", "integral_leak", integral_leak, Sign::kNonPositive);
-    pkm_detail::require("DntsmcGains", "adaptation_rate", adaptation_rate, Sign::kNonNegative);
-    pkm_detail::require("DntsmcGains", "singular_floor", Vector<double, 1>(singular_floor), Sign::kPositive);
-    if (!(singular_gain_limit > 0.0)) {
-      pkm_detail::throw_bad("DntsmcGains.singular_gain_limit", singular_gain_limit, "positive (or +inf)");
-    }
-    pkm_detail::require("DntsmcGains", "rate_filter_time_constant", Vector<double, 1>(rate_filter_time_constant),
-                        Sign::kPositive);
+    require("DntsmcGains.lambda", lambda, positive_finite);
+    require("DntsmcGains.gamma", gamma, positive_finite);
+    require("DntsmcGains.intermediate_bound", intermediate_bound, non_negative_finite);
+    require("DntsmcGains.boundary_layer", boundary_layer, positive_finite);
+    require("DntsmcGains.k", k, positive_finite);
+    require("DntsmcGains.switching_gain", switching_gain, non_negative_finite);
+    require("DntsmcGains.integral_leak", integral_leak, detail::non_positive_finite);
+    require("DntsmcGains.adaptation_rate", adaptation_rate, non_negative_finite);
+    require("DntsmcGains.singular_floor", singular_floor, positive_finite);
+    require("DntsmcGains.singular_gain_limit", singular_gain_limit, [](double v) { return v > 0.0; },
+            "positive (or +inf)");
+    require("DntsmcGains.rate_filter_time_constant", rate_filter_time_constant, positive_finite);
   }
 
   /// The finite reaching-to-origin time of eq. 28 on s_i = 0, t_s = |e_z(0)|^{1−γ}/(λ(1−γ)),
@@ -149,10 +153,12 @@ struct DntsmcTerms : PkmLawTerms {
   Vector3d terminal_factor = Vector3d::Zero();    ///< λγ|e − z|^{γ−1} (guarded)
 };
 
-template <TaskReferenceGenerator Reference, class Compensator>
+template <class Compensator>
   requires TaskCompensator<Compensator> || AdaptiveTaskCompensator<Compensator>
 class DecoupledNtsmc {
  public:
+  /// The reference sample the law follows (q_d, q̇_d, q̈_d), its last argument.
+  using Reference = trajectories::TaskSample;
   /// Adapted compensator parameters (e.g. RBF weights) after the 12 law states.
   static constexpr int kNumCompensatorStates = compensator_states<Compensator>();
   static constexpr int kNumStates = 12 + kNumCompensatorStates;
@@ -163,25 +169,21 @@ class DecoupledNtsmc {
                        kCompensator = 12;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  DecoupledNtsmc(models::SliderPm3<double> controller_model, Reference reference, Compensator compensator,
-                 DntsmcGains gains = {})
-      : model_(std::move(controller_model)),
-        reference_(std::move(reference)),
-        compensator_(std::move(compensator)),
-        gains_(gains) {
+  DecoupledNtsmc(models::SliderPm3<double> controller_model, Compensator compensator, DntsmcGains gains = {})
+      : model_(std::move(controller_model)), compensator_(std::move(compensator)), gains_(gains) {
     gains_.validate();
   }
 
   /// ρ = 0, d̂ = 0, the velocity and time of t0, z memory = z(t0) (so ż(t0) = 0). Throws
   /// std::domain_error if the measurement or the reference is not finite.
-  [[nodiscard]] State initial_state(double t0, const Measurement& y) const {
+  [[nodiscard]] State initial_state(double t0, const Measurement& y, const Reference& r) const {
     State x = State::Zero();
     x.template segment<3>(kPreviousVelocity) = y.v;
     x[kPreviousTime] = t0;
     DntsmcTerms s;
-    if (!surfaces(t0, y, x, s)) {
+    if (!surfaces(t0, y, x, r, s)) {
       std::ostringstream os;
-      os << "DecoupledNtsmc::initial_state at t = " << t0 << " s: " << describe_failure(t0, y, x);
+      os << "DecoupledNtsmc::initial_state at t = " << t0 << " s: " << describe_failure(t0, y, x, r);
       throw std::domain_error(os.str());
     }
     x.template segment<2>(kZMemory) = s.intermediate.template head<2>();
@@ -189,10 +191,10 @@ class DecoupledNtsmc {
     return x;
   }
 
-  /// All terms of the law at (t, y, x).
-  [[nodiscard]] DntsmcTerms terms(double t, const Measurement& y, const State& x) const noexcept {
+  /// All terms of the law at (t, y, x) for the reference sample r.
+  [[nodiscard]] DntsmcTerms terms(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
     DntsmcTerms out;
-    if (!surfaces(t, y, x, out)) return out;
+    if (!surfaces(t, y, x, r, out)) return out;
     const Vector3d rho = x.template segment<3>(kRho);
     const Vector3d d_hat = x.template segment<3>(kDisturbance);
     for (int i = 0; i < 3; ++i) {
@@ -209,24 +211,24 @@ class DecoupledNtsmc {
       out.acceleration_command[i] = out.desired_acceleration[i] +
                                     factor * (out.error_rate[i] - out.intermediate_rate[i]) - d_hat[i] +
                                     gains_.k[i] * out.sliding[i] +
-                                    gains_.switching_gain[i] * std::abs(rho[i]) * pkm_detail::sgn(out.sliding[i]);
+                                    gains_.switching_gain[i] * std::abs(rho[i]) * detail::sgn(out.sliding[i]);
     }
-    pkm_detail::generalized_and_slider_forces(
+    detail::generalized_and_slider_forces(
         model_, [&](const Vector3d& a) { return compensate(y, a, x); }, gains_.compensator_acceleration, t, y,
         x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
     return out;
   }
 
   /// F = J(JᵀJ)⁻¹τ; zero F and a non-kOk status on failure. noexcept, allocation-free.
-  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
-    return pkm_detail::output_of(terms(t, y, x));
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
+    return detail::output_of(terms(t, y, x, r));
   }
 
   /// Advances ρ (exactly, s held), d̂ (Euler), the velocity memory and the z memory over [t, t+Ts].
   /// On failure x is left unchanged and the status returned.
-  ControlStatus advance_state(double t, double Ts, const Measurement& y, State& x) const noexcept {
+  ControlStatus advance_state(double t, double Ts, const Measurement& y, State& x, const Reference& r) const noexcept {
     DntsmcTerms s;
-    if (!surfaces(t, y, x, s)) return s.status;
+    if (!surfaces(t, y, x, r, s)) return s.status;
     if (!(std::isfinite(Ts) && Ts >= 0.0)) return ControlStatus::kNotFinite;
     for (int i = 0; i < 3; ++i) {
       const double kf = gains_.integral_leak[i];
@@ -238,7 +240,7 @@ class DecoupledNtsmc {
     if constexpr (kNumCompensatorStates > 0) {
       // The weight law with the acceleration input the law used at this sample (before the
       // velocity memory moves on).
-      const Vector3d a = pkm_detail::compensator_acceleration(gains_.compensator_acceleration, s.desired_acceleration,
+      const Vector3d a = detail::compensator_acceleration(gains_.compensator_acceleration, s.desired_acceleration,
                                                               t, y.v, x[kPreviousTime],
                                                               x.template segment<3>(kPreviousVelocity));
       typename Compensator::Parameters w = x.template tail<kNumCompensatorStates>();
@@ -260,21 +262,21 @@ class DecoupledNtsmc {
 
   [[nodiscard]] const DntsmcGains& gains() const noexcept { return gains_; }
   [[nodiscard]] const models::SliderPm3<double>& model() const noexcept { return model_; }
-  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
   [[nodiscard]] const Compensator& compensator() const noexcept { return compensator_; }
 
-  /// Why `compute` failed at (t, y), for the simulator's error message (may allocate).
-  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/) const {
-    return pkm_detail::describe_failure(model_, reference_, t, y);
+  /// Why `compute` failed at (t, y, r), for the simulator's error message (may allocate).
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/,
+                                             const Reference& r) const {
+    return detail::describe_pkm_failure(model_, t, y, r);
   }
 
  private:
-  /// Reference, errors, intermediate variables, their rates and the surfaces (§6.1); false (with
-  /// out.status set) if an input or the reference is not finite.
-  bool surfaces(double t, const Measurement& y, const State& x, DntsmcTerms& out) const noexcept {
-    if (!pkm_detail::reference_and_errors(reference_, t, y, x.allFinite(), out)) return false;
-    using pkm_detail::sat;
-    using pkm_detail::sig;
+  /// Errors of the reference sample r, intermediate variables, their rates and the surfaces
+  /// (§6.1); false (with out.status set) if an input or the reference is not finite.
+  bool surfaces(double t, const Measurement& y, const State& x, const Reference& r, DntsmcTerms& out) const noexcept {
+    if (!detail::reference_and_errors(r, t, y, x.allFinite(), out)) return false;
+    using detail::sat;
+    using detail::sig;
     const DntsmcGains& g = gains_;
     const Vector3d& e = out.error;
     const Vector3d& de = out.error_rate;
@@ -308,7 +310,6 @@ class DecoupledNtsmc {
   }
 
   models::SliderPm3<double> model_;
-  Reference reference_;
   Compensator compensator_;
   DntsmcGains gains_;
 };

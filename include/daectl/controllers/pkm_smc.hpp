@@ -16,20 +16,23 @@
 ///
 /// Sampled controller only. State (kNumStates = 4): q̇ and the time of the previous sample (for
 /// the delayed-measured-acceleration input of the compensator). compute() is noexcept and
-/// allocation-free.
+/// allocation-free. Like the DNTSMC it follows a `trajectories::TaskSample` handed to it as the
+/// last argument at each sample (core/reference.hpp); it owns no reference.
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "daectl/controllers/detail/pkm_law_support.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
-#include "daectl/controllers/pkm_controller_support.hpp"
+#include "daectl/controllers/pkm_law_terms.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/slider_pm3.hpp"
+#include "daectl/trajectories/pkm_paths.hpp"
 
 namespace daectl::controllers {
 
@@ -43,20 +46,21 @@ struct PkmSmcGains {
 
   /// Throws std::invalid_argument naming the field, the index and the value.
   void validate() const {
-    using pkm_detail::Sign;
-    pkm_detail::require("PkmSmcGains", "lambda", lambda, Sign::kPositive);
-    pkm_detail::require("PkmSmcGains", "k", k, Sign::kPositive);
-    pkm_detail::require("PkmSmcGains", "switching_gain", switching_gain, Sign::kNonNegative);
-    pkm_detail::require("PkmSmcGains", "boundary_layer", Vector<double, 1>(boundary_layer), Sign::kNonNegative);
+    require("PkmSmcGains.lambda", lambda, positive_finite);
+    require("PkmSmcGains.k", k, positive_finite);
+    require("PkmSmcGains.switching_gain", switching_gain, non_negative_finite);
+    require("PkmSmcGains.boundary_layer", boundary_layer, non_negative_finite);
   }
 };
 
 /// Intermediate quantities of the SMC at one instant (tests, logging); s = ė + λe.
 using PkmSmcTerms = PkmLawTerms;
 
-template <TaskReferenceGenerator Reference, TaskCompensator Compensator>
+template <TaskCompensator Compensator>
 class PkmSmc {
  public:
+  /// The reference sample the law follows (q_d, q̇_d, q̈_d), its last argument.
+  using Reference = trajectories::TaskSample;
   static constexpr int kNumStates = 4;
   using State = Vector<double, kNumStates>;
   using Measurement = PkmMeasurement;
@@ -64,50 +68,47 @@ class PkmSmc {
   static constexpr int kPreviousVelocity = 0, kPreviousTime = 3;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  PkmSmc(models::SliderPm3<double> controller_model, Reference reference, Compensator compensator,
-         PkmSmcGains gains = {})
-      : model_(std::move(controller_model)),
-        reference_(std::move(reference)),
-        compensator_(std::move(compensator)),
-        gains_(gains) {
+  PkmSmc(models::SliderPm3<double> controller_model, Compensator compensator, PkmSmcGains gains = {})
+      : model_(std::move(controller_model)), compensator_(std::move(compensator)), gains_(gains) {
     gains_.validate();
   }
 
   /// The velocity and time of t0. Throws std::domain_error on a non-finite measurement.
-  [[nodiscard]] State initial_state(double t0, const Measurement& y) const {
+  [[nodiscard]] State initial_state(double t0, const Measurement& y, const Reference& r) const {
     if (!std::isfinite(t0) || !y.v.allFinite() || !y.q.allFinite()) {
-      throw std::domain_error("PkmSmc::initial_state: " + describe_failure(t0, y, State::Zero()));
+      throw std::domain_error("PkmSmc::initial_state: " + describe_failure(t0, y, State::Zero(), r));
     }
     State x;
     x << y.v, t0;
     return x;
   }
 
-  [[nodiscard]] PkmSmcTerms terms(double t, const Measurement& y, const State& x) const noexcept {
+  /// All terms of the law at (t, y, x) for the reference sample r.
+  [[nodiscard]] PkmSmcTerms terms(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
     PkmSmcTerms out;
-    if (!pkm_detail::reference_and_errors(reference_, t, y, x.allFinite(), out)) return out;
+    if (!detail::reference_and_errors(r, t, y, x.allFinite(), out)) return out;
     out.sliding = out.error_rate + gains_.lambda.cwiseProduct(out.error);
     for (int i = 0; i < 3; ++i) {
       const double s = out.sliding[i];
-      const double sw = gains_.boundary_layer > 0.0 ? pkm_detail::sat(s / gains_.boundary_layer) : pkm_detail::sgn(s);
+      const double sw = gains_.boundary_layer > 0.0 ? detail::sat(s / gains_.boundary_layer) : detail::sgn(s);
       out.acceleration_command[i] = out.desired_acceleration[i] + gains_.lambda[i] * out.error_rate[i] +
                                     gains_.k[i] * s + gains_.switching_gain[i] * sw;
     }
-    pkm_detail::generalized_and_slider_forces(
+    detail::generalized_and_slider_forces(
         model_, [&](const Vector3d& a) { return Vector3d(compensator_.evaluate(y.q, y.v, a)); },
-        gains_.compensator_acceleration, t, y,
-                                              x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
+        gains_.compensator_acceleration, t, y, x[kPreviousTime], x.template segment<3>(kPreviousVelocity), out);
     return out;
   }
 
   /// F = J(JᵀJ)⁻¹τ; zero F and a non-kOk status on failure. noexcept, allocation-free.
-  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
-    return pkm_detail::output_of(terms(t, y, x));
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
+    return detail::output_of(terms(t, y, x, r));
   }
 
   /// Stores q̇ and t of this sample (the memory of the delayed acceleration); kNotFinite and x
   /// unchanged for a non-finite velocity or time.
-  ControlStatus advance_state(double t, double /*Ts*/, const Measurement& y, State& x) const noexcept {
+  ControlStatus advance_state(double t, double /*Ts*/, const Measurement& y, State& x,
+                              const Reference& /*r*/) const noexcept {
     if (!y.v.allFinite() || !std::isfinite(t)) return ControlStatus::kNotFinite;
     x.template segment<3>(kPreviousVelocity) = y.v;
     x[kPreviousTime] = t;
@@ -116,16 +117,16 @@ class PkmSmc {
 
   [[nodiscard]] const PkmSmcGains& gains() const noexcept { return gains_; }
   [[nodiscard]] const models::SliderPm3<double>& model() const noexcept { return model_; }
-  [[nodiscard]] const Reference& reference() const noexcept { return reference_; }
   [[nodiscard]] const Compensator& compensator() const noexcept { return compensator_; }
 
-  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/) const {
-    return pkm_detail::describe_failure(model_, reference_, t, y);
+  /// Why `compute` failed at (t, y, r), for the simulator's error message (may allocate).
+  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& /*x*/,
+                                             const Reference& r) const {
+    return detail::describe_pkm_failure(model_, t, y, r);
   }
 
  private:
   models::SliderPm3<double> model_;
-  Reference reference_;
   Compensator compensator_;
   PkmSmcGains gains_;
 };

@@ -6,8 +6,10 @@
 ///
 /// Each path is a small value type with a validating constructor (a `Params` struct with
 /// `validate()` that throws std::invalid_argument "<Type>Params.<field> = <value>: must be …")
-/// and a `noexcept`, allocation-free `evaluate(t)` returning position, velocity and acceleration
-/// with analytic derivatives. Both are C² in time.
+/// and a `noexcept`, allocation-free `TaskSample evaluate(t)` returning position, velocity and
+/// acceleration with analytic derivatives. Both are C² in time. They are closed-form
+/// `ReferenceGenerator<TaskSample>`s (core/reference.hpp): the reference input of the PKM
+/// controllers, given to the closed loop (`sim::ClosedLoop`, `sim::simulate`).
 ///
 /// | path | q_d(t) | defaults | source |
 /// |---|---|---|---|
@@ -20,16 +22,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <concepts>
 #include <cstddef>
 #include <limits>
 #include <numbers>
-#include <stdexcept>
 #include <string>
 #include <string_view>
 
-#include "daectl/core/scalar.hpp"
+#include "daectl/core/reference.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 
 namespace daectl::trajectories {
 
@@ -41,35 +42,6 @@ struct TaskSample {
   Vector3d acceleration = Vector3d::Zero();
 };
 
-/// A PKM task-space path: anything with `TaskSample evaluate(double t) const noexcept`.
-template <class P>
-concept PkmTaskPath = requires(const P& path, double t) {
-  { path.evaluate(t) } noexcept -> std::same_as<TaskSample>;
-};
-
-namespace detail {
-
-[[noreturn]] inline void throw_pkm_param(std::string_view type, std::string_view field, const std::string& value,
-                                         std::string_view why) {
-  throw std::invalid_argument(std::string(type) + "." + std::string(field) + " = " + value + ": " +
-                              std::string(why));
-}
-
-inline void require_finite(std::string_view type, std::string_view field, double v) {
-  if (!std::isfinite(v)) throw_pkm_param(type, field, format_number(v), "must be finite");
-}
-
-inline void require_positive(std::string_view type, std::string_view field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) throw_pkm_param(type, field, format_number(v), "must be finite and positive");
-}
-
-inline void require_non_negative(std::string_view type, std::string_view field, double v) {
-  if (!(std::isfinite(v) && v >= 0.0)) {
-    throw_pkm_param(type, field, format_number(v), "must be finite and non-negative");
-  }
-}
-
-}  // namespace detail
 
 // =============================================================================================
 // Minimum-jerk (quintic) rest-to-rest profile
@@ -140,12 +112,11 @@ struct PkmCircleParams {
   /// Throws std::invalid_argument("PkmCircleParams.<field> = <value>: must be …"): A finite and
   /// ≥ 0 (A = 0 is a fixed point), ω, β0, y_c, z_c finite.
   void validate() const {
-    constexpr std::string_view kType = "PkmCircleParams";
-    detail::require_non_negative(kType, "amplitude", amplitude);
-    detail::require_finite(kType, "omega", omega);
-    detail::require_finite(kType, "beta", beta);
-    detail::require_finite(kType, "centre_y", centre_y);
-    detail::require_finite(kType, "centre_z", centre_z);
+    require("PkmCircleParams.amplitude", amplitude, non_negative_finite);
+    require("PkmCircleParams.omega", omega, finite_number);
+    require("PkmCircleParams.beta", beta, finite_number);
+    require("PkmCircleParams.centre_y", centre_y, finite_number);
+    require("PkmCircleParams.centre_z", centre_z, finite_number);
   }
 };
 
@@ -274,23 +245,22 @@ struct PkmSquareParams {
   /// finite and ≥ 0, and the total duration finite (the message then names side, the speed and
   /// the acceleration bound).
   void validate() const {
-    constexpr std::string_view kType = "PkmSquareParams";
-    detail::require_positive(kType, "side", side);
-    detail::require_finite(kType, "centre_y", centre_y);
-    detail::require_finite(kType, "centre_z", centre_z);
-    detail::require_finite(kType, "beta", beta);
-    detail::require_positive(kType, "max_speed", max_speed);
-    detail::require_positive(kType, "max_acceleration", max_acceleration);
-    if (laps < 1) detail::throw_pkm_param(kType, "laps", std::to_string(laps), "must be at least 1");
-    detail::require_non_negative(kType, "lap_pause", lap_pause);
+    require("PkmSquareParams.side", side, positive_finite);
+    require("PkmSquareParams.centre_y", centre_y, finite_number);
+    require("PkmSquareParams.centre_z", centre_z, finite_number);
+    require("PkmSquareParams.beta", beta, finite_number);
+    require("PkmSquareParams.max_speed", max_speed, positive_finite);
+    require("PkmSquareParams.max_acceleration", max_acceleration, positive_finite);
+    require("PkmSquareParams.laps", laps, [](double n) { return n >= 1.0; }, "at least 1");
+    require("PkmSquareParams.lap_pause", lap_pause, non_negative_finite);
     // a lap takes at most 6 edge times (two half edges at the full edge's time bound):
     // T ≤ 1.875 side / v_max + sqrt(5.7735 side / a_max) per segment
     const double edge = kMinimumJerkPeakRate * side / max_speed + std::sqrt(kMinimumJerkPeakCurvature * side / max_acceleration);
     const double total = laps * 6.0 * edge + (laps - 1) * lap_pause;
     if (!std::isfinite(total)) {
-      detail::throw_pkm_param(kType, "max_speed", format_number(max_speed),
-                              "with side = " + format_number(side) + " and max_acceleration = " +
-                                  format_number(max_acceleration) + " the duration is not finite");
+      throw_invalid_parameter("PkmSquareParams.max_speed", max_speed,
+                              "large enough for a finite duration with side = " + format_number(side) +
+                                  " and max_acceleration = " + format_number(max_acceleration));
     }
   }
 };
@@ -454,7 +424,7 @@ class PkmSquare {
   return paper_error(point.paper, controller);
 }
 
-static_assert(PkmTaskPath<PkmCircle>);
-static_assert(PkmTaskPath<PkmSquare>);
+static_assert(ReferenceGenerator<PkmCircle, TaskSample>);
+static_assert(ReferenceGenerator<PkmSquare, TaskSample>);
 
 }  // namespace daectl::trajectories
