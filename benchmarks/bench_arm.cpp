@@ -20,19 +20,23 @@ using daectl::Vector;
 using daectl::controllers::TsmForcePosition;
 using daectl::controllers::TsmForcePositionGains;
 
+/// One compute() with the trajectory's sample at t evaluated in the loop, as the closed loop
+/// does (the reference's IK and the law; the law used to evaluate it itself).
 void BM_TsmForcePositionCompute(benchmark::State& state) {
   const TsmForcePosition::Arm arm;
   const daectl::trajectories::WallTrajectory ref(arm);
-  const TsmForcePosition c(arm, ref);
+  const TsmForcePosition c(arm);
   daectl::PlantMeasurement<2, 1> y;
   y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + Vector<double, 2>(-0.03, 0.03));
   y.v = Vector<double, 2>(0.1, -0.2);
   y.lambda(0) = 19.0;
-  const TsmForcePosition::State x = c.initial_state(0.0, y);
+  const TsmForcePosition::State x = c.initial_state(0.0, y, ref.at(0.0));
+  daectl::trajectories::ArmWallReference r;
   double t = 0.0;
   for (auto _ : state) {
     t += 1e-3;
-    const auto out = c.compute(t, y, x);
+    benchmark::DoNotOptimize(ref.evaluate(t, r));
+    const auto out = c.compute(t, y, x, r);
     benchmark::DoNotOptimize(out.u.data());
   }
 }
@@ -42,7 +46,7 @@ void BM_ArmOnWallTenSeconds(benchmark::State& state) {
   const bool sampled = state.range(0) == 1;
   const TsmForcePosition::Arm arm;
   const daectl::trajectories::WallTrajectory ref(arm);
-  const TsmForcePosition c(arm, ref, sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{});
+  const TsmForcePosition c(arm, sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{});
   const Vector<double, 2> q0 =
       arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(0.804), std::sin(0.804)));
   daectl::sim::LoopSettings s;
@@ -56,7 +60,7 @@ void BM_ArmOnWallTenSeconds(benchmark::State& state) {
   s.tolerances.velocity = 1e-9;
   daectl::sim::LoopResult r;
   for (auto _ : state) {
-    r = daectl::sim::simulate(arm, c, q0, Vector<double, 2>::Zero(), {}, s, [](const auto&) {});
+    r = daectl::sim::simulate(arm, c, ref, q0, Vector<double, 2>::Zero(), {}, s, [](const auto&) {});
   }
   state.counters["us_per_sample"] = r.microseconds_per_sample();
   state.counters["steps_per_sample"] = static_cast<double>(r.ida.steps) / static_cast<double>(r.samples);

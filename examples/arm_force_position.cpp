@@ -94,7 +94,8 @@ Metrics run(const Variant& v, const Options& o) {
     g.desired_surface = o.desired_surface == "o2" ? controllers::DesiredSurface::kTerminal : controllers::DesiredSurface::kExponential;
     return g;
   }();
-  const TsmForcePosition controller(model, reference, gains);
+  const TsmForcePosition controller(model, gains);
+  controller.check_partition(reference);  // the partition of §5 stays regular along the path
   const double theta_w = model.surface().slope_angle();
   const Vector<double, 2> x0 =
       reference.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(theta_w), std::sin(theta_w));
@@ -127,7 +128,7 @@ Metrics run(const Variant& v, const Options& o) {
   double max_jump = 0.0;
   Vector<double, 2> u_previous = Vector<double, 2>::Zero();
   auto observe = [&](const auto& smp) {
-    const trajectories::ArmWallReference ref = reference.at(smp.t);
+    const trajectories::ArmWallReference& ref = smp.reference;  // the sample the controller followed
     const Vector<double, 2> x = plant.forward_kinematics(smp.q);
     const double e_x = (x - ref.cartesian).norm();
     const double e_f = smp.lambda(0) - ref.force;
@@ -152,9 +153,9 @@ Metrics run(const Variant& v, const Options& o) {
       const controllers::SampledForceSensor<TsmForcePosition> sensor(
           controller, o.force_measurement == "previous" ? controllers::ForceMeasurement::kPreviousSample
                                                         : controllers::ForceMeasurement::kAtSampleBeforeUpdate);
-      return sim::simulate(plant, sensor, q0, Vector<double, 2>::Zero(), d, s, observe);
+      return sim::simulate(plant, sensor, reference, q0, Vector<double, 2>::Zero(), d, s, observe);
     }
-    return sim::simulate(plant, controller, q0, Vector<double, 2>::Zero(), d, s, observe);
+    return sim::simulate(plant, controller, reference, q0, Vector<double, 2>::Zero(), d, s, observe);
   }();
   csv.commit();
   Metrics m;

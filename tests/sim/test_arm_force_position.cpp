@@ -10,6 +10,7 @@
 
 #include "daectl/controllers/sampled_force_sensor.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
+#include "daectl/core/bound_reference.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/trajectories/wall_trajectory.hpp"
@@ -24,6 +25,9 @@ using daectl::controllers::ForceMeasurement;
 using daectl::controllers::SampledForceSensor;
 
 static_assert(daectl::ContinuousController<TsmForcePosition, 2, 1, 2>);
+// In continuous mode the loop runs the law bound to its reference inside the residual.
+static_assert(daectl::ContinuousController<daectl::BoundReference<TsmForcePosition, daectl::trajectories::WallTrajectory>,
+                                           2, 1, 2>);
 
 struct ArmRun {
   double max_cartesian_after_1s = 0.0;
@@ -41,7 +45,7 @@ ArmRun run_arm(const TsmForcePositionGains& gains, double duration,
                double perturbation = 0.0) {
   const Arm arm;  // ParraVega2001 Table I parameters, the wall of docs/theory/arm-on-wall.md §4
   const daectl::trajectories::WallTrajectory reference(arm);
-  const TsmForcePosition controller(arm, reference, gains);
+  const TsmForcePosition controller(arm, gains);
   // §7: start on the wall 5 cm up from X_d(0), at rest.
   const double theta_w = arm.surface().slope_angle();
   const Vector<double, 2> x0 = reference.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(theta_w), std::sin(theta_w));
@@ -62,12 +66,12 @@ ArmRun run_arm(const TsmForcePositionGains& gains, double duration,
   bool first = true;
   Vector<double, 2> u_previous = Vector<double, 2>::Zero();
   auto observe = [&](const auto& sample) {
-    const auto ref = reference.at(sample.t);
+    const daectl::trajectories::ArmWallReference& ref = sample.reference;  // the sample the controller followed
     const double ex = (arm.forward_kinematics(sample.q) - ref.cartesian).norm();
     const double ef = std::abs(sample.lambda(0) - ref.force);
     if (first) {
       const TsmForcePosition::State xc = sample.controller_state.template head<TsmForcePosition::kNumStates>();
-      const auto terms = controller.terms(sample.t, {sample.q, sample.v, sample.lambda}, xc);
+      const auto terms = controller.terms(sample.t, {sample.q, sample.v, sample.lambda}, xc, ref);
       out.first_sqp = terms.s_qp;
       out.first_sqf = terms.s_qf;
       first = false;
@@ -83,9 +87,9 @@ ArmRun run_arm(const TsmForcePositionGains& gains, double duration,
   daectl::sim::Disturbances<2> d;
   if (perturbation != 0.0) d.smooth.add(Vector<double, 2>::Constant(perturbation), 1.0);
   const daectl::sim::LoopResult result =
-      sensor ? daectl::sim::simulate(arm, SampledForceSensor<TsmForcePosition>(controller, *sensor), q0,
+      sensor ? daectl::sim::simulate(arm, SampledForceSensor<TsmForcePosition>(controller, *sensor), reference, q0,
                                      Vector<double, 2>::Zero(), d, s, observe)
-             : daectl::sim::simulate(arm, controller, q0, Vector<double, 2>::Zero(), d, s, observe);
+             : daectl::sim::simulate(arm, controller, reference, q0, Vector<double, 2>::Zero(), d, s, observe);
   out.max_residual = result.max_constraint_residual;
   return out;
 }

@@ -1,14 +1,17 @@
 // Identities of the terminal-sliding position/force controller (docs/theory/arm-on-wall.md §6.8) and the
-// wall reference (§7), at random states on the constraint.
+// wall reference (§7), at random states on the constraint; the law follows the reference sample
+// it is given and repeats the law that owned its reference; the force-sensor wrapper forwards it.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <random>
 #include <string>
+#include <type_traits>
 
 #include "daectl/controllers/sampled_force_sensor.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
+#include "daectl/core/bound_reference.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/trajectories/wall_trajectory.hpp"
 #include "tests/support/eigen_testing.hpp"
@@ -18,7 +21,11 @@ namespace {
 using daectl::Vector;
 using daectl::controllers::TsmForcePosition;
 using daectl::controllers::TsmForcePositionGains;
+using daectl::trajectories::ArmWallReference;
 using Arm = TsmForcePosition::Arm;
+
+static_assert(std::is_same_v<TsmForcePosition::Reference, ArmWallReference>);
+static_assert(daectl::ReferenceGenerator<daectl::trajectories::WallTrajectory, ArmWallReference>);
 
 TEST(WallTrajectory, StaysOnTheWallWithConsistentJointReferences) {
   const Arm arm;
@@ -41,6 +48,31 @@ TEST(WallTrajectory, StaysOnTheWallWithConsistentJointReferences) {
   }
   EXPECT_THROW(daectl::trajectories::WallTrajectory(arm, {.x0 = 2.5}), std::invalid_argument);
   EXPECT_THROW(daectl::trajectories::WallTrajectory(arm, {.amplitude = -1.0}), std::invalid_argument);
+}
+
+TEST(WallTrajectory, DescribesWhyItFailsAtATime) {
+  // The constructor's checks are exact over the whole path, so only a time that is not finite
+  // makes evaluate fail; describe_failure and at name X_d and the reason, and the loop gets the
+  // same text through describe_reference_failure.
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  ArmWallReference out;
+  EXPECT_EQ(ref.evaluate(0.3, out), daectl::KinematicStatus::kOk);
+  EXPECT_EQ(ref.describe_failure(0.3), "ok");
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(ref.evaluate(inf, out), daectl::KinematicStatus::kNotFinite);
+  const std::string why = ref.describe_failure(inf);  // "X_d = (nan, nan) m: non-finite value" (the sign of nan varies)
+  EXPECT_EQ(why.rfind("X_d = (", 0), 0u) << why;
+  EXPECT_NE(why.find("nan"), std::string::npos) << why;
+  const std::string reason = std::string(" m: ") + std::string(daectl::to_string(daectl::KinematicStatus::kNotFinite));
+  EXPECT_EQ(why.substr(why.size() - reason.size()), reason) << why;
+  EXPECT_EQ(daectl::describe_reference_failure(ref, inf, daectl::KinematicStatus::kNotFinite), why);
+  try {
+    (void)ref.at(inf);
+    ADD_FAILURE() << "at(inf) returned";
+  } catch (const std::domain_error& e) {
+    EXPECT_EQ(std::string(e.what()), "wall reference unreachable at t = inf s: " + why);
+  }
 }
 
 template <class F>
@@ -146,13 +178,20 @@ TEST(TsmForcePosition, SingularPartitionOnTheReferenceIsRejectedWithTheTime) {
   const daectl::trajectories::WallTrajectory ref(arm, {.x0 = foot_x});
   TsmForcePositionGains g;
   g.dependent_joint = 0;
-  const std::string m = invalid_argument_message([&] { TsmForcePosition c(arm, ref, g); });
+  const TsmForcePosition shoulder_dependent(arm, g);
+  const std::string m = invalid_argument_message([&] { shoulder_dependent.check_partition(ref); });
   EXPECT_NE(m.find("TsmForcePositionGains.dependent_joint = 0: the partition is singular on the reference at t = 0 s"),
             std::string::npos)
       << m;
   EXPECT_GT(number_after(m, "|Omega| = |J_phi1/J_phi0| = "), TsmForcePosition::kMaxPartitionRatio) << m;
+  // The loop's start checks the sample it is given, with the same message.
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = ref.at(0.0).position;
+  EXPECT_EQ(invalid_argument_message([&] { (void)shoulder_dependent.initial_state(0.0, y, ref.at(0.0)); }), m);
   g.dependent_joint = 1;
-  EXPECT_NO_THROW(TsmForcePosition(arm, ref, g));
+  const TsmForcePosition elbow_dependent(arm, g);
+  EXPECT_NO_THROW(elbow_dependent.check_partition(ref));
+  EXPECT_NO_THROW((void)elbow_dependent.initial_state(0.0, y, ref.at(0.0)));
 }
 
 TEST(TsmForcePosition, PartitionAndExtendedErrorIdentities) {
@@ -163,7 +202,7 @@ TEST(TsmForcePosition, PartitionAndExtendedErrorIdentities) {
   for (int dependent : {0, 1}) {
     TsmForcePositionGains g;
     g.dependent_joint = dependent;
-    const TsmForcePosition c(arm, ref, g);
+    const TsmForcePosition c(arm, g);
     for (int trial = 0; trial < 20; ++trial) {
       // A state on the wall: X on the wall near the path, q̇ tangent (J_φ q̇ = 0).
       const double t = 3.0 * (u(rng) + 1.0);
@@ -176,7 +215,7 @@ TEST(TsmForcePosition, PartitionAndExtendedErrorIdentities) {
       y.lambda(0) = 20.0 + 5.0 * u(rng);
       TsmForcePosition::State x;
       x << 0.1 * u(rng), 0.1 * u(rng), 0.2 * u(rng), 0.3 * u(rng), 0.05 * u(rng);
-      const auto e = c.terms(t, y, x);
+      const auto e = c.terms(t, y, x, ref.at(t));
       ASSERT_EQ(e.status, daectl::ControlStatus::kOk);
       EXPECT_NEAR((jphi * e.q_basis)(0), 0.0, 1e-13) << "J_φ Q = 0";
       // S = Q S_vp − β J_φᵀ S_vF on the constraint.
@@ -192,13 +231,13 @@ TEST(TsmForcePosition, PartitionAndExtendedErrorIdentities) {
 TEST(TsmForcePosition, NoReachingPhaseAtTheStart) {
   const Arm arm;
   const daectl::trajectories::WallTrajectory ref(arm);
-  const TsmForcePosition c(arm, ref);
+  const TsmForcePosition c(arm);
   daectl::PlantMeasurement<2, 1> y;
   y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(0.804), std::sin(0.804)));
   y.v.setZero();
   y.lambda(0) = 3.0;
-  const TsmForcePosition::State x0 = c.initial_state(0.0, y);
-  const auto e = c.terms(0.0, y, x0);
+  const TsmForcePosition::State x0 = c.initial_state(0.0, y, ref.at(0.0));
+  const auto e = c.terms(0.0, y, x0, ref.at(0.0));
   EXPECT_NEAR(e.s_qp, 0.0, 1e-15);
   EXPECT_NEAR(e.s_qf, 0.0, 1e-15);
   EXPECT_NE(e.s_p, 0.0) << "the start is off the reference";
@@ -210,14 +249,70 @@ TEST(TsmForcePosition, InvalidGainsNameTheField) {
   TsmForcePositionGains g;
   g.r = 1.2;
   try {
-    TsmForcePosition c(arm, ref, g);
+    TsmForcePosition c(arm, g);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("TsmForcePositionGains.r = 1.2"), std::string::npos) << e.what();
   }
   g = TsmForcePositionGains{};
   g.kd(1) = -3.0;
-  EXPECT_THROW(TsmForcePosition(arm, ref, g), std::invalid_argument);
+  EXPECT_THROW(TsmForcePosition(arm, g), std::invalid_argument);
+}
+
+TEST(TsmForcePosition, ALawGivenAReferenceSampleRepeatsTheLawThatOwnedItsReference) {
+  // The law used to evaluate its own WallTrajectory at t; given that trajectory's sample at t it
+  // must compute what it computed then. The numbers were printed (17 digits) by the law that
+  // owned the reference (commit edb11c6), off the path, for Set C and Set S.
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + Vector<double, 2>(-0.03, 0.03));
+  y.v = Vector<double, 2>(0.1, -0.2);
+  y.lambda(0) = 19.0;
+  const Vector<double, 2> u_then[2] = {{372.12055326729404, 49.145457455597132},
+                                       {263.29495369681337, 29.696921719333261}};
+  TsmForcePosition::State dx_then;
+  dx_then << -1.0, 0.99505475368673046, -0.063543312709203548, 0.0, 0.0;
+  for (int sampled = 0; sampled < 2; ++sampled) {
+    const TsmForcePosition c(arm, sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{});
+    TsmForcePosition::State x = c.initial_state(0.0, y, ref.at(0.0));
+    EXPECT_NEAR(x(3), 0.33308243724341641, 1e-15);
+    x.head<3>() << 0.01, -0.02, 0.003;
+    EXPECT_EIGEN_NEAR(c.compute(0.7, y, x, ref.at(0.7)).u, u_then[sampled], 0.0, 1e-13) << "sampled " << sampled;
+    EXPECT_EIGEN_NEAR(c.state_derivative(0.7, y, x, ref.at(0.7)), dx_then, 0.0, 1e-13) << "sampled " << sampled;
+    // Bound to the trajectory it is the same law, bit for bit; both from one evaluation too.
+    const auto bound = daectl::bind_reference(c, ref);
+    EXPECT_TRUE(bound.compute(0.7, y, x).u == c.compute(0.7, y, x, ref.at(0.7)).u);
+    EXPECT_TRUE(bound.state_derivative(0.7, y, x) == c.state_derivative(0.7, y, x, ref.at(0.7)));
+    const auto both = c.compute_and_state_derivative(0.7, y, x, ref.at(0.7));
+    EXPECT_TRUE(both.control.u == c.compute(0.7, y, x, ref.at(0.7)).u);
+    EXPECT_TRUE(both.state_rate == c.state_derivative(0.7, y, x, ref.at(0.7)));
+  }
+}
+
+TEST(TsmForcePosition, FollowsOnlyTheSampleItIsGivenAndRefusesANonFiniteOne) {
+  const Arm arm;
+  const daectl::trajectories::WallTrajectory ref(arm);
+  const TsmForcePosition c(arm, TsmForcePositionGains::sampled_set());
+  daectl::PlantMeasurement<2, 1> y;
+  y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.02 * arm.surface().tangent());
+  y.lambda(0) = 20.0;
+  TsmForcePosition::State x = c.initial_state(0.0, y, ref.at(0.0));
+  // A larger desired force λ_d at the same time changes the force terms only through the sample.
+  ArmWallReference harder = ref.at(0.5);
+  harder.force += 5.0;
+  EXPECT_GT((c.compute(0.5, y, x, harder).u - c.compute(0.5, y, x, ref.at(0.5)).u).norm(), 1.0);
+  EXPECT_EQ(c.state_derivative(0.5, y, x, harder)(2), y.lambda(0) - harder.force);
+  ArmWallReference bad = ref.at(0.5);
+  bad.velocity(1) = std::nan("");
+  EXPECT_EQ(c.compute(0.5, y, x, bad).status, daectl::ControlStatus::kReferenceUnavailable);
+  EXPECT_TRUE(c.compute(0.5, y, x, bad).u.isZero());
+  const TsmForcePosition::State kept = x;
+  EXPECT_EQ(c.advance_state(0.5, 1e-3, y, x, bad), daectl::ControlStatus::kReferenceUnavailable);
+  EXPECT_TRUE(x == kept);
+  EXPECT_NE(c.describe_failure(0.5, y, x, bad).find("non-finite reference"), std::string::npos)
+      << c.describe_failure(0.5, y, x, bad);
+  EXPECT_THROW((void)c.initial_state(0.5, y, bad), std::domain_error);
 }
 
 TEST(TsmForcePosition, RegularizedTerminalPowerIsC1AndExactOutsideItsWidth) {
@@ -259,17 +354,19 @@ namespace {
 
 using daectl::controllers::DesiredSurface;
 
-/// Evaluates the controller at time t with a fixed measurement and the latched S_p(t0) = s0,
-/// S_F(t0) = sf0 (state entries 3 and 4); only the desired surfaces depend on t then.
+/// Evaluates the controller at time t, with the default path's sample at t, a fixed measurement
+/// and the latched S_p(t0) = s0, S_F(t0) = sf0 (state entries 3 and 4); the desired surfaces
+/// depend on t only.
 daectl::controllers::TsmForcePositionTerms terms_at(const TsmForcePosition& c, double t, double s0, double sf0) {
   const Arm arm;
+  const daectl::trajectories::WallTrajectory reference(arm);
   daectl::PlantMeasurement<2, 1> y;
-  y.q = arm.inverse_kinematics(c.reference().at(0.0).cartesian + 0.02 * arm.surface().tangent());
+  y.q = arm.inverse_kinematics(reference.at(0.0).cartesian + 0.02 * arm.surface().tangent());
   y.lambda(0) = 20.0;
   TsmForcePosition::State x = TsmForcePosition::State::Zero();
   x(3) = s0;
   x(4) = sf0;
-  return c.terms(t, y, x);
+  return c.terms(t, y, x, reference.at(t));
 }
 
 TEST(TsmForcePosition, TerminalDesiredSurfaceO2ReachesZeroInFiniteTime) {
@@ -281,7 +378,7 @@ TEST(TsmForcePosition, TerminalDesiredSurfaceO2ReachesZeroInFiniteTime) {
   g.terminal_rate_p = 3.0;
   g.terminal_rate_f = 5.0;
   const double t0 = 0.4;
-  const TsmForcePosition c(arm, ref, g, t0);
+  const TsmForcePosition c(arm, g, t0);
   const double a = g.terminal_exponent;
   for (double s0 : {0.3, -0.3, 2.0, -1e-3}) {
     const double sf0 = -0.5 * s0;
@@ -322,7 +419,7 @@ TEST(TsmForcePosition, TerminalDesiredSurfaceO2ReachesZeroInFiniteTime) {
     EXPECT_LT(std::abs(terms_at(c, td_p - 1e-6, s0, sf0).s_dp_dot), 1e-3);
   }
   // O4 with the same start never reaches zero, and obeys Ṡ_d = −κ S_d.
-  const TsmForcePosition o4(arm, ref, TsmForcePositionGains{}, t0);
+  const TsmForcePosition o4(arm, TsmForcePositionGains{}, t0);
   const auto e4 = terms_at(o4, t0 + 1.0, 0.3, 0.0);
   EXPECT_NEAR(e4.s_dp, 0.3 * std::exp(-20.0), 1e-20);
   EXPECT_DOUBLE_EQ(e4.s_dp_dot, -20.0 * e4.s_dp);
@@ -337,14 +434,14 @@ TEST(TsmForcePosition, TerminalDesiredSurfaceApproachesO4AsTheExponentTendsToOne
   TsmForcePositionGains g;
   g.desired_surface = DesiredSurface::kTerminal;
   g.terminal_rate_p = 20.0;
-  const TsmForcePosition o4(arm, ref);
+  const TsmForcePosition o4(arm);
   const double s0 = 0.3, tau = 0.1, bt = 20.0 * tau;
   const double s_o4 = terms_at(o4, tau, s0, 0.0).s_dp;
   EXPECT_NEAR(s_o4, s0 * std::exp(-bt), 1e-16);
   const double slope = std::abs(s_o4) * std::abs(bt * std::log(s0) - 0.5 * bt * bt);
   for (double eps : {1e-2, 1e-3, 1e-4}) {
     g.terminal_exponent = 1.0 - eps;
-    const TsmForcePosition o2(arm, ref, g);
+    const TsmForcePosition o2(arm, g);
     const double gap = std::abs(terms_at(o2, tau, s0, 0.0).s_dp - s_o4);
     EXPECT_NEAR(gap / eps, slope, 0.05 * slope * (eps / 1e-2)) << "a = 1 - " << eps;  // O(ε) remainder
   }
@@ -357,12 +454,12 @@ TEST(TsmForcePosition, TerminalSurfaceStartsWithoutReachingPhaseOnTheTask) {
   const daectl::trajectories::WallTrajectory ref(arm);
   TsmForcePositionGains g;
   g.desired_surface = DesiredSurface::kTerminal;
-  const TsmForcePosition c(arm, ref, g);
+  const TsmForcePosition c(arm, g);
   daectl::PlantMeasurement<2, 1> y;
   y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * arm.surface().tangent());
   y.lambda(0) = 3.0;
-  const TsmForcePosition::State x0 = c.initial_state(0.0, y);
-  const auto e = c.terms(0.0, y, x0);
+  const TsmForcePosition::State x0 = c.initial_state(0.0, y, ref.at(0.0));
+  const auto e = c.terms(0.0, y, x0, ref.at(0.0));
   EXPECT_NEAR(e.s_qp, 0.0, 1e-15);
   EXPECT_NEAR(e.s_qf, 0.0, 1e-15);
   EXPECT_NEAR(x0(3), 0.30, 0.01);
@@ -370,10 +467,10 @@ TEST(TsmForcePosition, TerminalSurfaceStartsWithoutReachingPhaseOnTheTask) {
   const double td = std::pow(std::abs(x0(3)), 1 - a) / (g.terminal_rate_p * (1 - a));
   EXPECT_NEAR(td, 0.27, 0.01);
   g.terminal_exponent = 0.5;
-  EXPECT_THROW(TsmForcePosition(arm, ref, g), std::invalid_argument);
+  EXPECT_THROW(TsmForcePosition(arm, g), std::invalid_argument);
   g.terminal_exponent = 0.8;
   g.terminal_rate_p = 0.0;
-  EXPECT_THROW(TsmForcePosition(arm, ref, g), std::invalid_argument);
+  EXPECT_THROW(TsmForcePosition(arm, g), std::invalid_argument);
 }
 
 }  // namespace
@@ -392,44 +489,50 @@ struct ControllerWithoutDescription {
   void advance_state(double, double, const Measurement&, State&) const noexcept {}
 };
 template <class C>
-concept DescribesFailures = requires(const C& c, double t, const typename C::Measurement& y, const typename C::State& x) {
-  c.describe_failure(t, y, x);
-};
+concept DescribesFailures =
+    requires(const C& c, double t, const typename C::Measurement& y, const typename C::State& x) {
+      c.describe_failure(t, y, x);
+    } ||
+    requires(const C& c, double t, const typename C::Measurement& y, const typename C::State& x,
+             const typename C::Reference& r) { c.describe_failure(t, y, x, r); };
 using daectl::controllers::SampledForceSensor;
 static_assert(daectl::SampledController<SampledForceSensor<ControllerWithoutDescription>, 2, 1, 2>);
 static_assert(!DescribesFailures<SampledForceSensor<ControllerWithoutDescription>>);
 static_assert(DescribesFailures<SampledForceSensor<TsmForcePosition>>);
+// The wrapper follows the reference of an inner law that follows one, and none otherwise.
+static_assert(!daectl::FollowsReference<SampledForceSensor<ControllerWithoutDescription>>);
+static_assert(std::is_same_v<SampledForceSensor<TsmForcePosition>::Reference, ArmWallReference>);
 
 TEST(SampledForceSensor, AdvanceStateRefusesANonFiniteReadingOrInnerFailureAndKeepsTheState) {
   const Arm arm;
   const daectl::trajectories::WallTrajectory ref(arm);
-  const TsmForcePosition inner(arm, ref, TsmForcePositionGains::sampled_set());
+  const TsmForcePosition inner(arm, TsmForcePositionGains::sampled_set());
   const daectl::controllers::SampledForceSensor<TsmForcePosition> sensor(inner,
                                                                           daectl::controllers::ForceMeasurement::kPreviousSample);
   daectl::PlantMeasurement<2, 1> y;
   y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * arm.surface().tangent());
   y.lambda(0) = 17.0;
-  auto x = sensor.initial_state(0.0, y);
+  auto x = sensor.initial_state(0.0, y, ref.at(0.0));
   const auto x_before = x;
   daectl::PlantMeasurement<2, 1> bad_force = y;
   bad_force.lambda(0) = std::nan("");
-  EXPECT_EQ(sensor.advance_state(1e-3, 1e-3, bad_force, x), daectl::ControlStatus::kNotFinite);
+  EXPECT_EQ(sensor.advance_state(1e-3, 1e-3, bad_force, x, ref.at(1e-3)), daectl::ControlStatus::kNotFinite);
   EXPECT_TRUE(x == x_before);
   // The inner law fails on a non-finite joint angle; its status comes through, x stays.
   daectl::PlantMeasurement<2, 1> bad_angle = y;
   bad_angle.q(0) = std::nan("");
   TsmForcePosition::State xi = x.head<TsmForcePosition::kNumStates>();
-  const daectl::ControlStatus inner_status = inner.advance_state(1e-3, 1e-3, bad_angle, xi);
+  const daectl::ControlStatus inner_status = inner.advance_state(1e-3, 1e-3, bad_angle, xi, ref.at(1e-3));
   EXPECT_NE(inner_status, daectl::ControlStatus::kOk);
-  EXPECT_EQ(sensor.advance_state(1e-3, 1e-3, bad_angle, x), inner_status);
+  EXPECT_EQ(sensor.advance_state(1e-3, 1e-3, bad_angle, x, ref.at(1e-3)), inner_status);
   EXPECT_TRUE(x == x_before);
-  EXPECT_EQ(sensor.advance_state(1e-3, 1e-3, y, x), daectl::ControlStatus::kOk);
+  EXPECT_EQ(sensor.advance_state(1e-3, 1e-3, y, x, ref.at(1e-3)), daectl::ControlStatus::kOk);
 }
 
 TEST(SampledForceSensor, UsesThePreviousReadingAndAdvancesTheInnerStateWithIt) {
   const Arm arm;
   const daectl::trajectories::WallTrajectory ref(arm);
-  const TsmForcePosition inner(arm, ref, TsmForcePositionGains::sampled_set());
+  const TsmForcePosition inner(arm, TsmForcePositionGains::sampled_set());
   using Sensor = daectl::controllers::SampledForceSensor<TsmForcePosition>;
   static_assert(!daectl::feeds_through_multipliers<Sensor>());
   static_assert(daectl::SampledController<Sensor, 2, 1, 2>);
@@ -438,7 +541,7 @@ TEST(SampledForceSensor, UsesThePreviousReadingAndAdvancesTheInnerStateWithIt) {
   daectl::PlantMeasurement<2, 1> y;
   y.q = arm.inverse_kinematics(ref.at(0.0).cartesian + 0.05 * arm.surface().tangent());
   y.lambda(0) = 17.0;
-  Sensor::State x = previous.initial_state(0.0, y);
+  Sensor::State x = previous.initial_state(0.0, y, ref.at(0.0));
   EXPECT_EQ(x(TsmForcePosition::kNumStates), 17.0) << "the first stored reading is the force at t0";
   // Next sample: the plant force is now 23, the controller still sees 17.
   daectl::PlantMeasurement<2, 1> y1 = y;
@@ -446,14 +549,15 @@ TEST(SampledForceSensor, UsesThePreviousReadingAndAdvancesTheInnerStateWithIt) {
   daectl::PlantMeasurement<2, 1> seen = y1;
   seen.lambda(0) = 17.0;
   const TsmForcePosition::State xi = x.head<TsmForcePosition::kNumStates>();
-  EXPECT_EIGEN_NEAR(previous.compute(1e-3, y1, x).u, inner.compute(1e-3, seen, xi).u, 0.0, 0.0);
-  EXPECT_EIGEN_NEAR(current.compute(1e-3, y1, x).u, inner.compute(1e-3, y1, xi).u, 0.0, 0.0);
+  const ArmWallReference r1 = ref.at(1e-3);  // the sample both the wrapper and the inner law follow
+  EXPECT_EIGEN_NEAR(previous.compute(1e-3, y1, x, r1).u, inner.compute(1e-3, seen, xi, r1).u, 0.0, 0.0);
+  EXPECT_EIGEN_NEAR(current.compute(1e-3, y1, x, r1).u, inner.compute(1e-3, y1, xi, r1).u, 0.0, 0.0);
   // The force changes U (through q̈_cont and S_vF), so the two readings give different torques.
-  EXPECT_GT((previous.compute(1e-3, y1, x).u - current.compute(1e-3, y1, x).u).norm(), 1e-6);
+  EXPECT_GT((previous.compute(1e-3, y1, x, r1).u - current.compute(1e-3, y1, x, r1).u).norm(), 1e-6);
   // advance_state: ΔF integrates the force the controller saw (17 − λ_d), then 23 is stored.
   TsmForcePosition::State xi_expected = xi;
-  inner.advance_state(1e-3, 1e-3, seen, xi_expected);
-  previous.advance_state(1e-3, 1e-3, y1, x);
+  inner.advance_state(1e-3, 1e-3, seen, xi_expected, r1);
+  previous.advance_state(1e-3, 1e-3, y1, x, r1);
   EXPECT_EIGEN_NEAR(x.head<TsmForcePosition::kNumStates>(), xi_expected, 0.0, 0.0);
   EXPECT_NEAR(x(2), 1e-3 * (17.0 - ref.at(1e-3).force), 1e-15);
   EXPECT_EQ(x(TsmForcePosition::kNumStates), 23.0);

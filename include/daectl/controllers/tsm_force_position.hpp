@@ -50,6 +50,13 @@
 /// 1e-8 and 1e-10); with δ = 1e-6 (rad, rad/s, N·m²·s) it runs at every rtol in 1e-7 … 1e-10
 /// with the same errors (docs/arm-force-position.md). Set C uses δ = 1e-6; Set S (sampled,
 /// where the exact law is fine and δ costs accuracy) uses δ = 0, the exact powers.
+///
+/// **Reference input.** The law does not own its reference: it follows a
+/// `trajectories::ArmWallReference` (q_d, q̇_d, q̈_d, λ_d, …) handed to it as the last argument
+/// at each sample (core/reference.hpp), e.g. from `trajectories::WallTrajectory` given to
+/// `sim::ClosedLoop` / `sim::simulate`. Whether the partition of §5 stays regular along a
+/// reference is a property of the pair: `check_partition(reference)` checks it over one period
+/// (set-up code), `initial_state` at the start.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -60,9 +67,11 @@
 #include <string>
 
 #include "daectl/core/controller.hpp"
+#include "daectl/core/reference.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/models/planar_surface.hpp"
 #include "daectl/trajectories/wall_trajectory.hpp"
@@ -119,47 +128,38 @@ struct TsmForcePositionGains {
     return g;
   }
 
+  /// Throws std::invalid_argument("TsmForcePositionGains.<field> = <value>: must be …").
   void validate() const {
-    auto bad = [](const std::string& field, double v, const char* why) {
-      throw std::invalid_argument("TsmForcePositionGains." + field + " = " + format_number(v) + ": " + why);
-    };
-    auto positive = [&](const std::string& field, double v) {
-      if (!(std::isfinite(v) && v > 0.0)) bad(field, v, "must be positive and finite");
-    };
-    for (int i = 0; i < 2; ++i) positive("kd[" + std::to_string(i) + "]", kd(i));
-    positive("k1", k1);
-    positive("k2", k2);
-    positive("alpha", alpha);
-    positive("beta", beta);
-    positive("eta", eta);
-    positive("kappa_p", kappa_p);
-    positive("kappa_f", kappa_f);
-    positive("terminal_rate_p", terminal_rate_p);
-    positive("terminal_rate_f", terminal_rate_f);
-    positive("epsilon", epsilon);
-    positive("mu", mu);
-    auto non_negative = [&](const std::string& field, double v) {
-      if (!(std::isfinite(v) && v >= 0.0)) bad(field, v, "must be non-negative and finite");
-    };
-    non_negative("smoothing_position", smoothing_position);
-    non_negative("smoothing_velocity", smoothing_velocity);
-    non_negative("smoothing_force", smoothing_force);
-    if (!(sigma_slope > 0.0)) bad("sigma_slope", sigma_slope, "must be positive (+inf selects sgn)");
-    auto exponent = [&](const char* field, double v) {
-      if (!(v > 0.5 && v < 1.0)) bad(field, v, "must be in (1/2, 1)");
-    };
-    exponent("r", r);
-    exponent("c", c);
-    exponent("d", d);
-    exponent("terminal_exponent", terminal_exponent);
-    if (dependent_joint != 0 && dependent_joint != 1) bad("dependent_joint", dependent_joint, "must be 0 or 1");
+    require("TsmForcePositionGains.kd", kd, positive_finite);
+    require("TsmForcePositionGains.k1", k1, positive_finite);
+    require("TsmForcePositionGains.k2", k2, positive_finite);
+    require("TsmForcePositionGains.alpha", alpha, positive_finite);
+    require("TsmForcePositionGains.beta", beta, positive_finite);
+    require("TsmForcePositionGains.eta", eta, positive_finite);
+    require("TsmForcePositionGains.kappa_p", kappa_p, positive_finite);
+    require("TsmForcePositionGains.kappa_f", kappa_f, positive_finite);
+    require("TsmForcePositionGains.terminal_rate_p", terminal_rate_p, positive_finite);
+    require("TsmForcePositionGains.terminal_rate_f", terminal_rate_f, positive_finite);
+    require("TsmForcePositionGains.epsilon", epsilon, positive_finite);
+    require("TsmForcePositionGains.mu", mu, positive_finite);
+    require("TsmForcePositionGains.smoothing_position", smoothing_position, non_negative_finite);
+    require("TsmForcePositionGains.smoothing_velocity", smoothing_velocity, non_negative_finite);
+    require("TsmForcePositionGains.smoothing_force", smoothing_force, non_negative_finite);
+    require("TsmForcePositionGains.sigma_slope", sigma_slope, [](double v) { return v > 0.0; },
+            "positive (+inf selects sgn)");
+    const Requirement exponent{[](double v) { return v > 0.5 && v < 1.0; }, "in (1/2, 1)"};
+    require("TsmForcePositionGains.r", r, exponent);
+    require("TsmForcePositionGains.c", c, exponent);
+    require("TsmForcePositionGains.d", d, exponent);
+    require("TsmForcePositionGains.terminal_exponent", terminal_exponent, exponent);
+    require("TsmForcePositionGains.dependent_joint", dependent_joint, [](double j) { return j == 0.0 || j == 1.0; },
+            "0 or 1");
   }
 };
 
 /// Intermediate quantities of one evaluation (for tests and logging).
 struct TsmForcePositionTerms {
   ControlStatus status = ControlStatus::kOk;
-  trajectories::ArmWallReference reference;
   Vector<double, 2> q_basis = Vector<double, 2>::Zero();  ///< Q
   double s_p = 0, s_dp = 0, s_qp = 0, s_vp = 0;
   double s_f = 0, s_df = 0, s_qf = 0, s_vf = 0;
@@ -180,21 +180,19 @@ class TsmForcePosition {
   using State = Vector<double, 5>;
   using Measurement = PlantMeasurement<2, 1>;
   using Output = ControlOutput<2>;
+  /// The reference sample the law follows (q_d, q̇_d, q̈_d, X_d, λ_d, …), its last argument.
+  using Reference = trajectories::ArmWallReference;
 
   /// Largest accepted |Ω| = |J_φI/J_φD| on the reference [choice]: beyond it the dependent
   /// joint moves more than 100× the independent one and the partition is nearly singular
   /// (J_φD → 0). On the task |Ω| ≤ 0.61 with the elbow dependent and ≤ 6 with the shoulder.
   static constexpr double kMaxPartitionRatio = 100.0;
 
-  /// `controller_model` supplies the geometry and the nominal Θ. Throws std::invalid_argument
-  /// on invalid gains, and when the partition of §5 is (nearly) singular somewhere on the
-  /// reference, naming the dependent joint and the time (the reference is scanned over one
-  /// period at 1000 points, its end included).
-  TsmForcePosition(const Arm& controller_model, trajectories::WallTrajectory reference, TsmForcePositionGains gains = {},
-                   double start_time = 0.0)
-      : model_(controller_model), reference_(std::move(reference)), gains_(gains), t0_(start_time) {
+  /// `controller_model` supplies the geometry and the nominal Θ; `start_time` is t0 of the
+  /// desired surfaces (§6.3). Throws std::invalid_argument on invalid gains.
+  explicit TsmForcePosition(const Arm& controller_model, TsmForcePositionGains gains = {}, double start_time = 0.0)
+      : model_(controller_model), gains_(gains), t0_(start_time) {
     gains_.validate();
-    check_partition_on_reference();
     const Vector<double, 7> theta = model_.parameter_vector();
     if (gains_.estimate == ParameterEstimate::kNominal) {
       theta_hat_ = 1.1 * theta;
@@ -205,11 +203,40 @@ class TsmForcePosition {
     }
   }
 
-  /// σ = 0, ΔF = 0 and the latched S_p(t0), S_F(t0) = 0.
-  [[nodiscard]] State initial_state(double t0, const Measurement& y) const {
+  /// Throws std::invalid_argument, naming the dependent joint and the time, if the partition of
+  /// §5 is (nearly) singular somewhere on `reference` within [t0, t0 + span]: |Ω| =
+  /// |J_φI/J_φD| at q_d above `kMaxPartitionRatio` (1001 points, both ends included), and
+  /// std::domain_error with the generator's reason where the reference is unavailable.
+  template <ReferenceGenerator<Reference> Generator>
+  void check_partition(const Generator& reference, double span) const {
+    constexpr int kPoints = 1000;
+    for (int k = 0; k <= kPoints; ++k) {
+      const double t = t0_ + span * k / kPoints;
+      Reference ref;
+      const KinematicStatus status = evaluate_reference(reference, t, ref);
+      if (status != KinematicStatus::kOk) {
+        throw std::domain_error("reference unavailable at t = " + format_number(t) +
+                                " s: " + describe_reference_failure(reference, t, status));
+      }
+      require_regular_partition(t, ref);
+    }
+  }
+
+  /// The same over one period of a `WallTrajectory` (only t0 for a path at rest).
+  void check_partition(const trajectories::WallTrajectory& reference) const {
+    check_partition(reference, std::isfinite(reference.period()) ? reference.period() : 0.0);
+  }
+
+  /// σ = 0, ΔF = 0 and the latched S_p(t0) of the reference sample ref, S_F(t0) = 0. Throws
+  /// std::domain_error for a non-finite sample and std::invalid_argument if the partition is
+  /// (nearly) singular at q_d(t0) (`check_partition`).
+  [[nodiscard]] State initial_state(double t0, const Measurement& y, const Reference& ref) const {
+    if (!is_finite_reference(ref)) {
+      throw std::domain_error("TsmForcePosition::initial_state at t = " + format_number(t0) +
+                              " s: non-finite reference q_d = " + format_vector(ref.position) + " rad");
+    }
+    require_regular_partition(t0, ref);
     State x = State::Zero();
-    trajectories::ArmWallReference ref;
-    if (reference_.evaluate(t0, ref) != KinematicStatus::kOk) (void)reference_.at(t0);  // throws with details
     const int i = independent();
     const double dq = y.q(i) - ref.position(i);
     const double ddq = y.v(i) - ref.velocity(i);
@@ -217,17 +244,18 @@ class TsmForcePosition {
     return x;
   }
 
-  [[nodiscard]] TsmForcePositionTerms terms(double t, const Measurement& y, const State& x) const noexcept {
+  /// All terms of the law at (t, y, x) for the reference sample ref.
+  [[nodiscard]] TsmForcePositionTerms terms(double t, const Measurement& y, const State& x,
+                                            const Reference& ref) const noexcept {
     TsmForcePositionTerms e;
     if (!std::isfinite(t) || !y.q.allFinite() || !y.v.allFinite() || !y.lambda.allFinite() || !x.allFinite()) {
       e.status = ControlStatus::kNotFinite;
       return e;
     }
-    if (reference_.evaluate(t, e.reference) != KinematicStatus::kOk) {
+    if (!is_finite_reference(ref)) {
       e.status = ControlStatus::kReferenceUnavailable;
       return e;
     }
-    const trajectories::ArmWallReference& ref = e.reference;
     const TsmForcePositionGains& g = gains_;
     const int D = g.dependent_joint, I = independent();
     const Vector<double, 2>& q = y.q;
@@ -302,84 +330,82 @@ class TsmForcePosition {
     return e;
   }
 
-  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x) const noexcept {
-    const TsmForcePositionTerms e = terms(t, y, x);
+  [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& ref) const noexcept {
+    return output_of(terms(t, y, x, ref));
+  }
+
+  /// σ̇_p, σ̇_F, ΔF' = λ − λ_d, and zero for the latched values.
+  [[nodiscard]] State state_derivative(double t, const Measurement& y, const State& x,
+                                       const Reference& ref) const noexcept {
+    return rates(terms(t, y, x, ref), y, ref);
+  }
+
+  /// compute() and state_derivative() from one evaluation of the law.
+  [[nodiscard]] ControlAndRate<2, kNumStates> compute_and_state_derivative(double t, const Measurement& y,
+                                                                           const State& x,
+                                                                           const Reference& ref) const noexcept {
+    const TsmForcePositionTerms e = terms(t, y, x, ref);
+    return {output_of(e), rates(e, y, ref)};
+  }
+
+  /// Sampled update over [t, t + Ts] with forward Euler (the integrands held at t); the terms'
+  /// status (x unchanged) if they fail, kNotFinite for a non-finite rate or Ts.
+  ControlStatus advance_state(double t, double ts, const Measurement& y, State& x,
+                              const Reference& ref) const noexcept {
+    const TsmForcePositionTerms e = terms(t, y, x, ref);
+    if (e.status != ControlStatus::kOk) return e.status;
+    const State dx = rates(e, y, ref);
+    if (!dx.allFinite() || !(std::isfinite(ts) && ts >= 0.0)) return ControlStatus::kNotFinite;
+    x += ts * dx;
+    return ControlStatus::kOk;
+  }
+
+  /// Why `compute` failed at (t, y, ref), for the simulator's error message (may allocate).
+  [[nodiscard]] std::string describe_failure(double /*t*/, const Measurement& y, const State& /*x*/,
+                                             const Reference& ref) const {
+    std::string text = "at q = " + format_vector(y.q) + " rad, lambda = " + format_number(y.lambda(0));
+    if (!is_finite_reference(ref)) text += ", non-finite reference q_d = " + format_vector(ref.position) + " rad";
+    return text;
+  }
+
+  [[nodiscard]] const TsmForcePositionGains& gains() const noexcept { return gains_; }
+  [[nodiscard]] const Arm& model() const noexcept { return model_; }
+
+ private:
+  [[nodiscard]] int independent() const noexcept { return 1 - gains_.dependent_joint; }
+
+  static bool is_finite_reference(const Reference& r) noexcept {
+    return r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() && std::isfinite(r.force) &&
+           std::isfinite(r.force_rate);
+  }
+
+  static Output output_of(const TsmForcePositionTerms& e) noexcept {
     Output out;
     out.status = e.status;
     if (e.status == ControlStatus::kOk) out.u = e.u;
     return out;
   }
 
-  /// σ̇_p, σ̇_F, ΔF' = λ − λ_d, and zero for the latched values.
-  [[nodiscard]] State state_derivative(double t, const Measurement& y, const State& x) const noexcept {
-    return rates(terms(t, y, x), y);
-  }
-
-  /// compute() and state_derivative() from one evaluation of the law (continuous mode).
-  [[nodiscard]] ControlAndRate<2, kNumStates> compute_and_state_derivative(double t, const Measurement& y,
-                                                                           const State& x) const noexcept {
-    const TsmForcePositionTerms e = terms(t, y, x);
-    ControlAndRate<2, kNumStates> out;
-    out.control.status = e.status;
-    if (e.status == ControlStatus::kOk) out.control.u = e.u;
-    out.state_rate = rates(e, y);
-    return out;
-  }
-
-  /// Sampled update over [t, t + Ts] with forward Euler (the integrands held at t); the terms'
-  /// status (x unchanged) if they fail, kNotFinite for a non-finite rate or Ts.
-  ControlStatus advance_state(double t, double ts, const Measurement& y, State& x) const noexcept {
-    const TsmForcePositionTerms e = terms(t, y, x);
-    if (e.status != ControlStatus::kOk) return e.status;
-    const State dx = rates(e, y);
-    if (!dx.allFinite() || !(std::isfinite(ts) && ts >= 0.0)) return ControlStatus::kNotFinite;
-    x += ts * dx;
-    return ControlStatus::kOk;
-  }
-
-  [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State&) const {
-    trajectories::ArmWallReference ref;
-    if (reference_.evaluate(t, ref) != KinematicStatus::kOk) {
-      try {
-        (void)reference_.at(t);
-      } catch (const std::exception& ex) {
-        return ex.what();
-      }
-    }
-    return "at q = " + format_vector(y.q) + " rad, lambda = " + format_number(y.lambda(0));
-  }
-
-  [[nodiscard]] const TsmForcePositionGains& gains() const noexcept { return gains_; }
-  [[nodiscard]] const trajectories::WallTrajectory& reference() const noexcept { return reference_; }
-
- private:
-  [[nodiscard]] int independent() const noexcept { return 1 - gains_.dependent_joint; }
-
-  void check_partition_on_reference() const {
-    const double period = std::isfinite(reference_.period()) ? reference_.period() : 0.0;
+  /// |Ω| = |J_φI/J_φD| at q_d(t) at most kMaxPartitionRatio, else std::invalid_argument.
+  void require_regular_partition(double t, const Reference& ref) const {
     const int D = gains_.dependent_joint, I = independent();
-    constexpr int kPoints = 1000;
-    for (int k = 0; k <= kPoints; ++k) {
-      const double t = t0_ + period * k / kPoints;
-      const trajectories::ArmWallReference ref = reference_.at(t);
-      const Matrix<double, 1, 2> jphi = model_.constraint_jacobian(ref.position);
-      if (!(std::abs(jphi(I)) <= kMaxPartitionRatio * std::abs(jphi(D)))) {
-        std::ostringstream os;
-        os.precision(10);
-        os << "TsmForcePositionGains.dependent_joint = " << D << ": the partition is singular on the reference at t = " << t
-           << " s: J_phi(q_d) = " << format_vector(jphi) << " m/rad, |Omega| = |J_phi" << I << "/J_phi" << D << "| = "
-           << std::abs(jphi(I) / jphi(D)) << " above " << kMaxPartitionRatio
-           << " (choose the joint with the larger |dphi/dq_j| as dependent, docs/theory/arm-on-wall.md §5)";
-        throw std::invalid_argument(os.str());
-      }
-    }
+    const Matrix<double, 1, 2> jphi = model_.constraint_jacobian(ref.position);
+    if (std::abs(jphi(I)) <= kMaxPartitionRatio * std::abs(jphi(D))) return;
+    std::ostringstream os;
+    os.precision(10);
+    os << "TsmForcePositionGains.dependent_joint = " << D << ": the partition is singular on the reference at t = " << t
+       << " s: J_phi(q_d) = " << format_vector(jphi) << " m/rad, |Omega| = |J_phi" << I << "/J_phi" << D << "| = "
+       << std::abs(jphi(I) / jphi(D)) << " above " << kMaxPartitionRatio
+       << " (choose the joint with the larger |dphi/dq_j| as dependent, docs/theory/arm-on-wall.md §5)";
+    throw std::invalid_argument(os.str());
   }
-  [[nodiscard]] State rates(const TsmForcePositionTerms& e, const Measurement& y) const noexcept {
+
+  [[nodiscard]] State rates(const TsmForcePositionTerms& e, const Measurement& y, const Reference& ref) const noexcept {
     State dx = State::Zero();
     if (e.status != ControlStatus::kOk && e.status != ControlStatus::kNotFinite) return dx;
     dx(0) = sigma_rate(e.s_qp);
     dx(1) = sigma_rate(e.s_qf);
-    dx(2) = y.lambda(0) - e.reference.force;
+    dx(2) = y.lambda(0) - ref.force;
     return dx;
   }
   static double sig(double x, double p) noexcept { return std::copysign(std::pow(std::abs(x), p), x); }
@@ -424,7 +450,6 @@ class TsmForcePosition {
   }
 
   Arm model_;
-  trajectories::WallTrajectory reference_;
   TsmForcePositionGains gains_;
   double t0_;
   Vector<double, 7> theta_hat_ = Vector<double, 7>::Zero();

@@ -24,6 +24,11 @@
 /// | `position`, `velocity`, `acceleration` | q_d, q̇_d, q̈_d | rad, rad/s, rad/s² |
 /// | `cartesian`, `cartesian_velocity` | X_d, Ẋ_d | m, m/s |
 /// | `force`, `force_rate` | λ_d, λ̇_d | model units of λ (N·m² for the wall of §4), per s |
+///
+/// `evaluate(t, out)` is `noexcept`, allocation-free and reports a failure as a
+/// `KinematicStatus`: a `ReferenceGenerator<ArmWallReference>` (core/reference.hpp), the
+/// reference input of `controllers::TsmForcePosition`. `describe_failure(t)` says why it fails
+/// at t; `at(t)` is the throwing convenience for set-up code and tests.
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -38,6 +43,7 @@
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/core/validation.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/models/planar_surface.hpp"
 
@@ -71,22 +77,20 @@ struct WallTrajectoryParams {
   /// stretched or folded; |det J_x| = l1 l2 |sin q2d|]. On the default task |sin q2d| ≥ 0.66.
   double singularity_margin = 0.05;
 
+  /// Throws std::invalid_argument("WallTrajectoryParams.<field> = <value>: must be …").
   void validate() const {
-    auto bad = [](const char* field, double v, const char* why) {
-      throw std::invalid_argument(std::string("WallTrajectoryParams.") + field + " = " + format_number(v) + ": " + why);
-    };
-    if (!std::isfinite(x0)) bad("x0", x0, "must be finite");
-    if (!(std::isfinite(amplitude) && amplitude >= 0.0)) bad("amplitude", amplitude, "must be finite and non-negative");
-    if (!std::isfinite(omega)) bad("omega", omega, "must be finite");
-    if (!std::isfinite(force_offset)) bad("force_offset", force_offset, "must be finite");
-    if (!std::isfinite(force_amplitude)) bad("force_amplitude", force_amplitude, "must be finite");
-    if (!std::isfinite(force_omega)) bad("force_omega", force_omega, "must be finite");
-    if (std::isinf(y0)) bad("y0", y0, "must be finite (or NaN: on the wall)");
-    if (std::isinf(y_amplitude)) bad("y_amplitude", y_amplitude, "must be finite (or NaN: on the wall)");
-    if (!(on_wall_tolerance >= 0.0 && std::isfinite(on_wall_tolerance))) {
-      bad("on_wall_tolerance", on_wall_tolerance, "must be non-negative and finite");
-    }
-    if (!(singularity_margin >= 0.0 && singularity_margin < 1.0)) bad("singularity_margin", singularity_margin, "must be in [0, 1)");
+    require("WallTrajectoryParams.x0", x0, finite_number);
+    require("WallTrajectoryParams.amplitude", amplitude, non_negative_finite);
+    require("WallTrajectoryParams.omega", omega, finite_number);
+    require("WallTrajectoryParams.force_offset", force_offset, finite_number);
+    require("WallTrajectoryParams.force_amplitude", force_amplitude, finite_number);
+    require("WallTrajectoryParams.force_omega", force_omega, finite_number);
+    const Requirement finite_or_on_wall{[](double v) { return !std::isinf(v); }, "finite (or NaN: on the wall)"};
+    require("WallTrajectoryParams.y0", y0, finite_or_on_wall);
+    require("WallTrajectoryParams.y_amplitude", y_amplitude, finite_or_on_wall);
+    require("WallTrajectoryParams.on_wall_tolerance", on_wall_tolerance, non_negative_finite);
+    require("WallTrajectoryParams.singularity_margin", singularity_margin,
+            [](double v) { return v >= 0.0 && v < 1.0; }, "in [0, 1)");
   }
 };
 
@@ -105,7 +109,6 @@ class WallTrajectory {
     y_amplitude_ = std::isnan(p_.y_amplitude) ? slope * p_.amplitude : p_.y_amplitude;
     check_path();
   }
-
 
   [[nodiscard]] KinematicStatus evaluate(double t, ArmWallReference& out) const noexcept {
     const double s = std::sin(p_.omega * t), c = std::cos(p_.omega * t);
@@ -137,16 +140,23 @@ class WallTrajectory {
     return KinematicStatus::kOk;
   }
 
-  /// Throwing form: std::domain_error naming t, X_d and the reason.
+  /// Throwing form: std::domain_error naming t, X_d and the reason (`describe_failure`).
   [[nodiscard]] ArmWallReference at(double t) const {
     ArmWallReference out;
-    const KinematicStatus st = evaluate(t, out);
-    if (st != KinematicStatus::kOk) {
+    if (evaluate(t, out) != KinematicStatus::kOk) {
       std::ostringstream os;
-      os << "wall reference unreachable at t = " << t << " s: X_d = " << format_vector(out.cartesian) << " m: " << to_string(st);
+      os << "wall reference unreachable at t = " << t << " s: " << describe_failure(t);
       throw std::domain_error(os.str());
     }
     return out;
+  }
+
+  /// Why `evaluate` fails at t, e.g. "X_d = (1.9, -0.8) m: unreachable"; "ok" where it does not.
+  [[nodiscard]] std::string describe_failure(double t) const {
+    ArmWallReference out;
+    const KinematicStatus st = evaluate(t, out);
+    if (st == KinematicStatus::kOk) return std::string(to_string(st));
+    return "X_d = " + format_vector(out.cartesian) + " m: " + std::string(to_string(st));
   }
 
   [[nodiscard]] const WallTrajectoryParams& params() const noexcept { return p_; }
