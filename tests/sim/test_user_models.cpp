@@ -18,6 +18,8 @@
 #include "daectl/core/constrained_model.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/sim/closed_loop.hpp"
+#include "tests/models/driven_pendulum.hpp"
+#include "tests/models/oscillator.hpp"
 #include "tests/models/point_on_circle.hpp"
 #include "tests/support/eigen_testing.hpp"
 
@@ -25,23 +27,8 @@ namespace {
 
 using daectl::Vector;
 
-/// m ẍ + c ẋ + k x = u: n = 1, no constraint, one input.
-template <class ScalarType = double>
-struct Oscillator {
-  using Scalar = ScalarType;
-  static constexpr int kNumCoordinates = 1, kNumConstraints = 0, kNumInputs = 1;
-  double mass = 2.0, damping = 0.3, stiffness = 8.0;
-  daectl::Matrix<Scalar, 1, 1> mass_matrix(const Vector<Scalar, 1>&) const { return daectl::Matrix<Scalar, 1, 1>::Constant(Scalar(mass)); }
-  Vector<Scalar, 1> bias_forces(const Vector<Scalar, 1>& q, const Vector<Scalar, 1>& v) const { return Vector<Scalar, 1>(damping * v(0) + stiffness * q(0)); }
-  daectl::Matrix<Scalar, 1, 1> input_matrix(const Vector<Scalar, 1>&) const { return daectl::Matrix<Scalar, 1, 1>::Constant(Scalar(1)); }
-  Vector<Scalar, 0> constraints(const Vector<Scalar, 1>&) const { return {}; }
-  daectl::Matrix<Scalar, 0, 1> constraint_jacobian(const Vector<Scalar, 1>&) const { return {}; }
-  Vector<Scalar, 0> constraint_bias(const Vector<Scalar, 1>&, const Vector<Scalar, 1>&) const { return {}; }
-  template <class T>
-  Oscillator<T> cast() const {
-    return Oscillator<T>{mass, damping, stiffness};
-  }
-};
+/// m ẍ + c ẋ + k x = u: n = 1, no constraint, one input (tests/models/oscillator.hpp).
+using daectl_test_models::Oscillator;
 static_assert(daectl::ConstrainedModel<Oscillator<double>>);
 
 /// u_k = −kp x_k − kd ẋ_k − ki z_k, with the discrete integrator z_{k+1} = z_k + Ts x_k.
@@ -160,50 +147,9 @@ TEST(UserModels, DoubleOnlyModelRunsWithDefaultsAndMatchesItsCastableTwin) {
   EXPECT_EQ(plain_result.restart_policy, daectl::sim::effective_restart_policy(daectl::sim::RestartPolicy::kShiftHistory));
 }
 
-/// A pendulum of length L (point mass m, no gravity) whose pivot is driven on a circle of radius
-/// R at angular rate ω: p(t) = R (cos ωt, sin ωt). Constraint g(q, t) = ½(|q − p|² − L²),
-/// G = (q − p)ᵀ, ∂g/∂t = −(q − p)·ṗ, and the acceleration bias b = |v − ṗ|² − (q − p)·p̈.
-/// The mass moving on the circle of radius R + L in phase with the pivot is an exact solution
-/// (the rod is radial and its tension supplies the centripetal force): λ = m (R + L) ω² / L.
-/// An input force u (B = I) lets a sampled loop push it off that solution.
-template <class ScalarType = double>
-struct DrivenPendulum {
-  using Scalar = ScalarType;
-  static constexpr int kNumCoordinates = 2, kNumConstraints = 1, kNumInputs = 2;
-  using Q = Vector<Scalar, 2>;
-  double mass = 0.5, length = 0.3, radius = 0.2, omega = 5.0;
-  Eigen::Vector2d pivot(double t) const { return radius * Eigen::Vector2d(std::cos(omega * t), std::sin(omega * t)); }
-  Eigen::Vector2d pivot_velocity(double t) const { return radius * omega * Eigen::Vector2d(-std::sin(omega * t), std::cos(omega * t)); }
-  Eigen::Vector2d pivot_acceleration(double t) const { return -omega * omega * pivot(t); }
-
-  daectl::Matrix<Scalar, 2, 2> mass_matrix(const Q&) const { return daectl::Matrix<Scalar, 2, 2>::Identity() * Scalar(mass); }
-  Q bias_forces(const Q&, const Q&) const { return Q::Zero(); }
-  daectl::Matrix<Scalar, 2, 2> input_matrix(const Q&) const { return daectl::Matrix<Scalar, 2, 2>::Identity(); }
-  Vector<Scalar, 1> constraints(const Q& q, double t) const {
-    const Q r = q - pivot(t).template cast<Scalar>();
-    return Vector<Scalar, 1>(Scalar(0.5) * (r.squaredNorm() - Scalar(length * length)));
-  }
-  daectl::Matrix<Scalar, 1, 2> constraint_jacobian(const Q& q, double t) const {
-    return (q - pivot(t).template cast<Scalar>()).transpose();
-  }
-  Vector<Scalar, 1> constraint_time_derivative(const Q& q, double t) const {
-    return Vector<Scalar, 1>(-(q - pivot(t).template cast<Scalar>()).dot(pivot_velocity(t).template cast<Scalar>()));
-  }
-  Vector<Scalar, 1> constraint_bias(const Q& q, const Q& v, double t) const {
-    const Q r = q - pivot(t).template cast<Scalar>();
-    const Q w = v - pivot_velocity(t).template cast<Scalar>();
-    return Vector<Scalar, 1>(w.squaredNorm() - r.dot(pivot_acceleration(t).template cast<Scalar>()));
-  }
-  template <class T>
-  DrivenPendulum<T> cast() const {
-    return DrivenPendulum<T>{mass, length, radius, omega};
-  }
-
-  /// The exact solution: position, velocity and multiplier at t.
-  Eigen::Vector2d exact_position(double t) const { return (radius + length) / radius * pivot(t); }
-  Eigen::Vector2d exact_velocity(double t) const { return (radius + length) / radius * pivot_velocity(t); }
-  double exact_multiplier() const { return mass * (radius + length) * omega * omega / length; }
-};
+/// A pendulum whose pivot is driven on a circle (a time-dependent constraint) with an exact
+/// solution (tests/models/driven_pendulum.hpp).
+using daectl_test_models::DrivenPendulum;
 static_assert(daectl::kHasTimeDependentConstraints<DrivenPendulum<double>>);
 static_assert(daectl::check_constrained_model<DrivenPendulum<double>>());
 
@@ -266,7 +212,7 @@ TEST(UserModels, HistoryShiftOnAMovingPivotAgreesWithReinitialization) {
   // 1e-6 m: the shift's KKT jump uses the time-dependent acceleration constraint correctly.
   const DrivenPendulum<double> model;
   daectl::sim::Disturbances<2> d;
-  d.noise = daectl::sim::WhiteNoise<2>(Eigen::Vector2d(0.2, 0.2), 5);
+  d.noise = daectl::WhiteNoise<2>(Eigen::Vector2d(0.2, 0.2), 5);
   auto run = [&](daectl::sim::RestartPolicy policy, double rtol) {
     daectl::sim::LoopSettings s;
     s.duration = 2.0;
