@@ -2,7 +2,8 @@
 # expensive, so each layer is one binary built from a glob, and gtest_discover_tests turns every
 # TEST()/TEST_P() into its own ctest entry (prefixed with the binary's layer, e.g. "unit.").
 #
-#   tests/unit/**/*.cpp        -> daectl_unit_tests        (daectl::daectl)      label unit
+#   tests/unit/**/*.cpp
+#     + tests/conformance/**/*.cpp -> daectl_unit_tests    (daectl::daectl)      label unit
 #   tests/sim/**/*.cpp         -> daectl_sim_tests         (daectl::sim)         label unit
 #   tests/alloc/**/*.cpp
 #     + tests/support/alloc_counter.cpp -> daectl_alloc_tests (daectl::sim)      label unit
@@ -38,7 +39,12 @@ function(daectl_glob_tests out_var dir)
 endfunction()
 
 # --- property / unit tests (no SUNDIALS) -------------------------------------------------------
+# The model conformance suite (tests/conformance: every model checked the same way, docs/testing.md
+# "Model conformance") needs no SUNDIALS either and is part of this binary: one executable less to
+# link. Its ctest entries are unit.Conformance.<check><Conformance/<model>...>.
 daectl_glob_tests(DAECTL_UNIT_TEST_SOURCES unit)
+daectl_glob_tests(DAECTL_CONFORMANCE_TEST_SOURCES conformance)
+list(APPEND DAECTL_UNIT_TEST_SOURCES ${DAECTL_CONFORMANCE_TEST_SOURCES})
 if(DAECTL_UNIT_TEST_SOURCES)
   daectl_add_test_binary(daectl_unit_tests PREFIX unit LABEL unit
     LINK daectl::daectl SOURCES ${DAECTL_UNIT_TEST_SOURCES})
