@@ -1,16 +1,15 @@
 // Andrews' squeezing mechanism as a user model (tests/models/andrews_squeezer.hpp): the concept,
-// G and Ġv against finite differences, M symmetric positive definite, h against the Coriolis
-// terms of M and the spring potential, and the test set's published consistent initial values
-// (g(q0) = 0, and the KKT system at t = 0 reproduces w(0) and λ(0)).
+// h against the Coriolis terms of M and the spring potential, and the test set's published
+// consistent initial values (g(q0) = 0, and the KKT system at t = 0 reproduces w(0) and λ(0)).
+// G and Ġ v against differences and AutoDiff, M symmetric positive definite and the energy
+// balance are checked by the conformance suite (tests/conformance/test_conformance.cpp).
 //
 // Every tolerance below is an error bound derived from the quantities it bounds (truncation of
 // the difference quotient, rounding of the evaluation, the printed digits of the published
 // data); the bound is computed in the test and the measured error is recorded next to it.
 #include <gtest/gtest.h>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <unsupported/Eigen/AutoDiff>
 
@@ -31,7 +30,6 @@ using Model = AndrewsSqueezer<double>;
 using Q = Model::Coordinates;
 using Vec6 = daectl::Vector<double, 6>;
 using Mat67 = daectl::Matrix<double, 6, 7>;
-using Mat77 = daectl::Matrix<double, 7, 7>;
 using AD7 = Eigen::AutoDiffScalar<daectl::Vector<double, 7>>;
 
 static_assert(daectl::ConstrainedModel<AndrewsSqueezer<double>>);
@@ -72,7 +70,7 @@ Vec6 constant_terms(const Model& model) {
   return c;
 }
 
-/// A generic pose (not on the constraint manifold: G and Ġ are identities in q).
+/// A generic pose (not on the constraint manifold: h is an identity in q).
 Q generic_pose() {
   Q q;
   q << 0.7, -1.3, 0.25, 2.1, -0.4, 1.9, -2.6;
@@ -82,114 +80,6 @@ Q generic_velocity() {
   Q v;
   v << 1.5, -0.8, 2.2, -1.7, 0.6, 3.1, -2.4;
   return v;
-}
-
-// ---- G = ∂g/∂q ---------------------------------------------------------------------------------
-
-/// Central differences with the exactly representable steps (q + h) − q and q − (q − h); the
-/// error bound per entry is the truncation h²/6 |∂³g_i/∂q_j³| ≤ h²/6 A_i plus the rounding of
-/// the two evaluations, kRoundingUlps ε (A_i + |c_i|) / h.
-void expect_jacobian_matches_central_differences(const Model& model, const Q& q, const char* where) {
-  const double h = std::cbrt(kEps);
-  const Mat67 jac = model.constraint_jacobian(q);
-  const Vec6 amp = trig_amplitudes(model);
-  const Vec6 scale = amp + constant_terms(model);
-  double worst_ratio = 0.0;
-  for (int j = 0; j < 7; ++j) {
-    Q qp = q, qm = q;
-    qp(j) = q(j) + h;
-    qm(j) = q(j) - h;
-    const double step = (qp(j) - q(j)) + (q(j) - qm(j));
-    const Vec6 fd = (model.constraints(qp) - model.constraints(qm)) / step;
-    for (int i = 0; i < 6; ++i) {
-      const double bound = h * h / 6.0 * amp(i) + kRoundingUlps * kEps * scale(i) / (0.5 * step);
-      const double err = std::abs(fd(i) - jac(i, j));
-      worst_ratio = std::max(worst_ratio, err / bound);
-      EXPECT_LE(err, bound) << where << ": G(" << i << ", " << j << ") = " << jac(i, j) << ", difference quotient "
-                            << fd(i);
-    }
-  }
-  ::testing::Test::RecordProperty(std::string("G_fd_worst_error_over_bound_") + where, sci(worst_ratio));
-}
-
-TEST(AndrewsSqueezer, ConstraintJacobianMatchesCentralDifferences) {
-  const Model model;
-  expect_jacobian_matches_central_differences(model, Model::initial_positions(), "initial");
-  expect_jacobian_matches_central_differences(model, Model::reference_positions_at_0_03(), "reference");
-  expect_jacobian_matches_central_differences(model, generic_pose(), "generic");
-}
-
-// ---- Ġ v ----------------------------------------------------------------------------------------
-
-/// φ(s) = G(q + s v) v, φ'(0) = Ġ v. Central difference in s with s ‖v‖∞ = ε^(1/3). The angle
-/// arguments change at rate ω ≤ 2‖v‖∞, so |φ_i'''| ≤ A_i ω⁴ (truncation s²/6 A_i ω⁴); |φ_i| and
-/// the change of φ_i per unit displacement of q are ≤ A_i ω, so the rounding of the two
-/// evaluations and of q + s v contributes ≤ kRoundingUlps ε A_i ω (1 + ‖q‖∞) / s.
-void expect_bias_matches_directional_derivative(const Model& model, const Q& q, const Q& v, const char* where) {
-  const double vmax = v.cwiseAbs().maxCoeff();
-  const double s = std::cbrt(kEps) / vmax;
-  const double omega = 2.0 * vmax;
-  const Q qp = q + s * v, qm = q - s * v;
-  const Vec6 fd = (model.constraint_jacobian(qp) * v - model.constraint_jacobian(qm) * v) / (2.0 * s);
-  const Vec6 bias = model.constraint_bias(q, v);
-  const Vec6 amp = trig_amplitudes(model);
-  const double qmax = std::max(qp.cwiseAbs().maxCoeff(), qm.cwiseAbs().maxCoeff());
-  double worst_ratio = 0.0;
-  for (int i = 0; i < 6; ++i) {
-    const double bound = s * s / 6.0 * amp(i) * std::pow(omega, 4) + kRoundingUlps * kEps * amp(i) * omega * (1.0 + qmax) / s;
-    const double err = std::abs(fd(i) - bias(i));
-    worst_ratio = std::max(worst_ratio, err / bound);
-    EXPECT_LE(err, bound) << where << ": (Ġ v)(" << i << ") = " << bias(i) << ", difference quotient " << fd(i);
-  }
-  ::testing::Test::RecordProperty(std::string("Gdot_v_fd_worst_error_over_bound_") + where, sci(worst_ratio));
-}
-
-TEST(AndrewsSqueezer, ConstraintBiasIsTheDirectionalDerivativeOfGv) {
-  const Model model;
-  expect_bias_matches_directional_derivative(model, Model::initial_positions(), generic_velocity(), "initial");
-  // The published state at t = 0.03 s: velocities up to 1.4e3 rad/s.
-  expect_bias_matches_directional_derivative(model, Model::reference_positions_at_0_03(),
-                                             Model::reference_velocities_at_0_03(), "reference");
-  expect_bias_matches_directional_derivative(model, generic_pose(), generic_velocity(), "generic");
-}
-
-TEST(AndrewsSqueezer, AutoDiffCastAgreesWithTheDoubleModel) {
-  // The cast model gives the same values, and its derivative of g is G (exact up to rounding:
-  // both are the same expressions, differentiated term by term).
-  const Model model;
-  const auto ad = model.cast<AD7>();
-  const Q q = Model::reference_positions_at_0_03();
-  daectl::Vector<AD7, 7> q_ad;
-  for (int j = 0; j < 7; ++j) q_ad(j) = AD7(q(j), 7, j);
-  const daectl::Vector<AD7, 6> g_ad = ad.constraints(q_ad);
-  const Mat67 jac = model.constraint_jacobian(q);
-  const Vec6 g = model.constraints(q);
-  const Vec6 scale = trig_amplitudes(model) + constant_terms(model);
-  for (int i = 0; i < 6; ++i) {
-    EXPECT_NEAR(g_ad(i).value(), g(i), kRoundingUlps * kEps * scale(i));
-    for (int j = 0; j < 7; ++j) EXPECT_NEAR(g_ad(i).derivatives()(j), jac(i, j), kRoundingUlps * kEps * scale(i));
-  }
-}
-
-// ---- M(q) ---------------------------------------------------------------------------------------
-
-void expect_symmetric_positive_definite(const Mat77& mass, const char* where) {
-  EXPECT_EQ((mass - mass.transpose()).cwiseAbs().maxCoeff(), 0.0) << where;
-  const Eigen::LLT<Mat77> llt(mass);
-  EXPECT_EQ(llt.info(), Eigen::Success) << where;
-  const Eigen::SelfAdjointEigenSolver<Mat77> eig(mass);
-  const double lmin = eig.eigenvalues().minCoeff(), lmax = eig.eigenvalues().maxCoeff();
-  // Positive beyond the eigenvalue solver's error (≈ n ε λ_max).
-  EXPECT_GT(lmin, 7.0 * kEps * lmax) << where << ": eigenvalues " << eig.eigenvalues().transpose();
-  ::testing::Test::RecordProperty(std::string("mass_eigenvalue_min_") + where, sci(lmin));
-  ::testing::Test::RecordProperty(std::string("mass_eigenvalue_max_") + where, sci(lmax));
-}
-
-TEST(AndrewsSqueezer, MassMatrixIsSymmetricPositiveDefinite) {
-  const Model model;
-  expect_symmetric_positive_definite(model.mass_matrix(Model::initial_positions()), "initial");
-  expect_symmetric_positive_definite(model.mass_matrix(Model::reference_positions_at_0_03()), "reference");
-  expect_symmetric_positive_definite(model.mass_matrix(generic_pose()), "generic");
 }
 
 // ---- h(q, v) = −f ---------------------------------------------------------------------------------

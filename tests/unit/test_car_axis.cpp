@@ -1,9 +1,10 @@
 // The car axis problem as a user model with rheonomic constraints (tests/models/car_axis.hpp):
-// the concept, G against central differences of g in q, ∂g/∂t against central differences in
-// t, the acceleration bias b against a difference quotient along a quadratic path, h against
-// the spring–gravity potential, M symmetric positive definite, and the test set's published
+// the concept, h against the spring–gravity potential, M = k I, and the test set's published
 // data (consistent initial values, the KKT system at t = 0, the reference solution at t = 3).
-// h depends on time explicitly and is supplied only as bias_forces(q, v, t).
+// h depends on time explicitly and is supplied only as bias_forces(q, v, t). G against
+// differences of g in q, ∂g/∂t against differences in t, the acceleration bias b against the
+// derivative of the velocity constraint, M symmetric positive definite and the AutoDiff cast are
+// checked by the conformance suite (tests/conformance/test_conformance.cpp).
 //
 // Every tolerance below is an error bound derived from the quantities it bounds (truncation of
 // the difference quotient from bounds on the higher derivatives, rounding of the evaluation,
@@ -11,9 +12,7 @@
 // multipliers at t = 3, is a stated requirement and says so.
 #include <gtest/gtest.h>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <unsupported/Eigen/AutoDiff>
@@ -101,8 +100,8 @@ struct State {
 };
 
 /// The published states (t = 0 with its consistent accelerations, t = 3 with an arbitrary a)
-/// and deterministic pseudo-random states off the constraint manifold (G, ∂g/∂t and b are
-/// identities in (q, v, a, t), valid everywhere).
+/// and deterministic pseudo-random states off the constraint manifold (h and M are identities
+/// in (q, v, t), valid everywhere).
 std::vector<State> test_states() {
   std::vector<State> states;
   states.push_back(
@@ -123,7 +122,7 @@ std::vector<State> test_states() {
   return states;
 }
 
-// ---- G = ∂g/∂q --------------------------------------------------------------------------------------
+// ---- rounding scales of g --------------------------------------------------------------------------
 
 /// Magnitude scale of the terms of g_i near q (|q_j| widened by the step h), for rounding
 /// bounds: g1 = xl xb + yl yb, g2 = dx² + dy² − L².
@@ -135,178 +134,6 @@ Vec2 constraint_term_scale(const Model& model, const Q& q, double t, double h) {
   const double sx = std::abs(q(0)) + std::abs(q(2)) + 2 * h, sy = std::abs(q(1)) + std::abs(q(3)) + 2 * h;
   // Row 2 includes the rounding of the inputs q ± h (|∂g2/∂q_j| ε |q_j|).
   return Vec2(ax * std::abs(rp.xb) + ay * std::abs(rp.yb), 2.0 * (dx * sx + dy * sy) + p.L * p.L);
-}
-
-TEST(CarAxis, ConstraintJacobianMatchesCentralDifferencesInQ) {
-  // g is a polynomial of degree ≤ 2 in q, so the central difference has no truncation error;
-  // the bound is the rounding of the two evaluations, kRoundingUlps ε S_i / h, with the exactly
-  // representable steps (q + h) − q and q − (q − h).
-  const Model model;
-  const double h = 1e-4;
-  double worst = 0.0;
-  for (const State& s : test_states()) {
-    const Mat24 jac = model.constraint_jacobian(s.q, s.t);
-    const Vec2 scale = constraint_term_scale(model, s.q, s.t, h);
-    for (int j = 0; j < 4; ++j) {
-      Q qp = s.q, qm = s.q;
-      qp(j) = s.q(j) + h;
-      qm(j) = s.q(j) - h;
-      const double step = (qp(j) - s.q(j)) + (s.q(j) - qm(j));
-      const Vec2 fd = (model.constraints(qp, s.t) - model.constraints(qm, s.t)) / step;
-      for (int i = 0; i < 2; ++i) {
-        const double bound = kRoundingUlps * kEps * scale(i) / (0.5 * step);
-        const double err = std::abs(fd(i) - jac(i, j));
-        worst = std::max(worst, err / bound);
-        EXPECT_LE(err, bound) << s.name << " (t = " << s.t << "): G(" << i << ", " << j << ") = " << jac(i, j)
-                              << ", difference quotient " << fd(i);
-      }
-    }
-  }
-  ::testing::Test::RecordProperty("G_fd_worst_error_over_bound", sci(worst));
-}
-
-TEST(CarAxis, AutoDiffCastGivesTheSameValuesAndItsDerivativeOfGIsG) {
-  // The cast model evaluates the same expressions on the value parts; the derivative parts of
-  // g are G term by term (exact up to rounding of the same few products).
-  const Model model;
-  const auto ad = model.cast<AD4>();
-  static_assert(std::is_same_v<decltype(ad), const CarAxis<AD4>>);
-  for (const State& s : test_states()) {
-    daectl::Vector<AD4, 4> q_ad, v_ad;
-    for (int j = 0; j < 4; ++j) {
-      q_ad(j) = AD4(s.q(j), 4, j);
-      v_ad(j) = AD4(s.v(j));
-      v_ad(j).derivatives().setZero();
-    }
-    const Vec2 scale = constraint_term_scale(model, s.q, s.t, 0.0);
-    const daectl::Vector<AD4, 2> g_ad = ad.constraints(q_ad, s.t);
-    const Vec2 g = model.constraints(s.q, s.t);
-    const Mat24 jac = model.constraint_jacobian(s.q, s.t);
-    for (int i = 0; i < 2; ++i) {
-      EXPECT_NEAR(g_ad(i).value(), g(i), kRoundingUlps * kEps * scale(i)) << s.name;
-      for (int j = 0; j < 4; ++j)
-        EXPECT_NEAR(g_ad(i).derivatives()(j), jac(i, j), kRoundingUlps * kEps * scale(i)) << s.name;
-    }
-    // The other members agree value by value with the double model.
-    const auto expect_values = [&](const auto& x_ad, const auto& x, const char* what) {
-      for (int i = 0; i < x.size(); ++i)
-        EXPECT_NEAR(x_ad(i).value(), x(i), kRoundingUlps * kEps * (1.0 + std::abs(x(i)))) << s.name << ": " << what;
-    };
-    expect_values(ad.constraint_jacobian(q_ad, s.t).reshaped(), jac.reshaped(), "G");
-    expect_values(ad.constraint_time_derivative(q_ad, s.t), model.constraint_time_derivative(s.q, s.t), "dg/dt");
-    expect_values(ad.constraint_bias(q_ad, v_ad, s.t), model.constraint_bias(s.q, s.v, s.t), "b");
-    expect_values(ad.bias_forces(q_ad, v_ad, s.t), model.bias_forces(s.q, s.v, s.t), "h(q, v, t)");
-    expect_values(ad.mass_matrix(q_ad).reshaped(), model.mass_matrix(s.q).reshaped(), "M");
-  }
-}
-
-// ---- ∂g/∂t ----------------------------------------------------------------------------------------------
-
-TEST(CarAxis, ConstraintTimeDerivativeMatchesCentralDifferencesInT) {
-  // (g(q, t + h) − g(q, t − h))/(2h) − ∂g/∂t: truncation ≤ h²/6 max|∂³g/∂t³| with
-  // ∂³g1/∂t³ = xl xb''' + yl yb''' ≤ |xl| X3 + |yl| Y3 (bounds above); g2 does not depend on t
-  // (its difference is exactly 0). Rounding of the two evaluations: kRoundingUlps ε S / h, where
-  // S adds to the term magnitudes the effect of the rounding of t ± h and of w t (absolute
-  // ε w (|t| + h) in the argument of sin, so ≤ (|xl| X1 + |yl| Y1) ε (|t| + h)).
-  const Model model;
-  const auto& p = model.params();
-  const double h = 4e-6;
-  const double x1 = xb_derivative_bound(p, 1), x3 = xb_derivative_bound(p, 3);
-  const double y1 = yb_derivative_bound(p, 1), y3 = yb_derivative_bound(p, 3);
-  double worst = 0.0;
-  for (const State& s : test_states()) {
-    const double tp = s.t + h, tm = s.t - h;
-    const double step = (tp - s.t) + (s.t - tm);
-    const Vec2 fd = (model.constraints(s.q, tp) - model.constraints(s.q, tm)) / step;
-    const Vec2 gt = model.constraint_time_derivative(s.q, s.t);
-    const double ax = std::abs(s.q(0)), ay = std::abs(s.q(1));
-    const double trunc = h * h / 6.0 * (ax * x3 + ay * y3);
-    const double scale = ax * p.L + ay * p.r + (ax * x1 + ay * y1) * (p.w * (std::abs(s.t) + h) + std::abs(s.t) + h);
-    const double bound = trunc + kRoundingUlps * kEps * scale / (0.5 * step);
-    const double err = std::abs(fd(0) - gt(0));
-    worst = std::max(worst, err / bound);
-    EXPECT_LE(err, bound) << s.name << " (t = " << s.t << "): dg1/dt = " << gt(0) << ", difference quotient " << fd(0);
-    EXPECT_EQ(fd(1), 0.0) << s.name;
-    EXPECT_EQ(gt(1), 0.0) << s.name;
-  }
-  ::testing::Test::RecordProperty("dgdt_fd_worst_error_over_bound", sci(worst));
-}
-
-// ---- b ----------------------------------------------------------------------------------------------------
-
-TEST(CarAxis, ConstraintBiasIsTheTimeDerivativeOfTheVelocityConstraintAlongAPath) {
-  // Along q(τ) = q + τ v + ½ τ² a, v(τ) = v + τ a (so q̇ = v(τ), v̇ = a) and t = t0 + τ, the
-  // velocity constraint c(τ) = G(q(τ), t) v(τ) + ∂g/∂t(q(τ), t) = d/dτ g(q(τ), t0 + τ)
-  // has c'(0) = G a + Ġ v + 2 (∂G/∂t) v + ∂²g/∂t² = G a + b, so
-  //
-  //     b = (c(h) − c(−h))/(2h) − G(q, t0) a + O(h²).
-  //
-  // Truncation ≤ h²/6 max|c'''| = h²/6 max|d⁴g/dτ⁴| along the path:
-  // - g1 = xl(τ) xb(t) + yl(τ) yb(t) with xl(τ) quadratic, so by Leibniz
-  //   d⁴g1/dτ⁴ = xl xb'''' + 4 xl' xb''' + 6 xl'' xb'' + (same with yl, yb);
-  // - g2 = |d(τ)|² − L² with d(τ) = d + τ e + ½ τ² f (e = Δv, f = Δa of left minus right) is a
-  //   quartic in τ with leading coefficient |f|²/4, so d⁴g2/dτ⁴ = 6 |f|² exactly.
-  // Rounding: kRoundingUlps ε S_i / h, S_i the sum of the term magnitudes of c_i (inputs
-  // included, and for row 1 the rounding of t0 ± h and of w t as in the ∂g/∂t test).
-  const Model model;
-  const auto& p = model.params();
-  const double h = 2e-6;
-  double xbd[5], ybd[5];
-  for (int k = 0; k <= 4; ++k) {
-    xbd[k] = xb_derivative_bound(p, k);
-    ybd[k] = yb_derivative_bound(p, k);
-  }
-  double worst = 0.0;
-  for (const State& s : test_states()) {
-    const auto c = [&](double tau) -> Vec2 {
-      const Q q = s.q + tau * s.v + 0.5 * tau * tau * s.a;
-      const Q v = s.v + tau * s.a;
-      const double t = s.t + tau;
-      return model.constraint_jacobian(q, t) * v + model.constraint_time_derivative(q, t);
-    };
-    const double tp = s.t + h, tm = s.t - h;
-    const double hp = tp - s.t, hm = s.t - tm;  // exactly representable offsets
-    const Vec2 fd = (c(hp) - c(-hm)) / (hp + hm);
-    const Vec2 from_fd = fd - model.constraint_jacobian(s.q, s.t) * s.a;
-    const Vec2 b = model.constraint_bias(s.q, s.v, s.t);
-
-    // Row 1. Bounds on |xl(τ)|, |xl'(τ)|, |xl''| for |τ| ≤ h (same for yl).
-    const double x0 = std::abs(s.q(0)) + h * std::abs(s.v(0)) + h * h * std::abs(s.a(0));
-    const double x1 = std::abs(s.v(0)) + h * std::abs(s.a(0)), x2 = std::abs(s.a(0));
-    const double y0 = std::abs(s.q(1)) + h * std::abs(s.v(1)) + h * h * std::abs(s.a(1));
-    const double y1 = std::abs(s.v(1)) + h * std::abs(s.a(1)), y2 = std::abs(s.a(1));
-    const double d4g1 =
-        x0 * xbd[4] + 4 * x1 * xbd[3] + 6 * x2 * xbd[2] + y0 * ybd[4] + 4 * y1 * ybd[3] + 6 * y2 * ybd[2];
-    // c1 = xb ul + yb vl + xl ẋb + yl ẏb; its change under an error δt in time is ≤
-    // (x1 X1 + y1 Y1 + x0 X2 + y0 Y2) δt, with δt ≤ ε ((w + 1)(|t| + h)).
-    const double tr = (p.w + 1.0) * (std::abs(s.t) + h);
-    const double s1 = (xbd[0] + xbd[1]) * (x0 + x1) + (ybd[0] + ybd[1]) * (y0 + y1) +
-                      (x1 * xbd[1] + y1 * ybd[1] + x0 * xbd[2] + y0 * ybd[2]) * tr;
-    // Row 2. c2 = 2 (dx du + dy dw) with the path's differences.
-    const Q dq = Q(s.q(0) - s.q(2), s.q(1) - s.q(3), 0, 0);
-    const double fx = s.a(0) - s.a(2), fy = s.a(1) - s.a(3);
-    const double d4g2 = 6.0 * (fx * fx + fy * fy);
-    const double dx = std::abs(dq(0)) + h * std::abs(s.v(0) - s.v(2)) + h * h * std::abs(fx);
-    const double dy = std::abs(dq(1)) + h * std::abs(s.v(1) - s.v(3)) + h * h * std::abs(fy);
-    const double du = std::abs(s.v(0) - s.v(2)) + h * std::abs(fx), dw = std::abs(s.v(1) - s.v(3)) + h * std::abs(fy);
-    const double sx = std::abs(s.q(0)) + std::abs(s.q(2)) + std::abs(s.v(0)) + std::abs(s.v(2)) + dx;
-    const double sy = std::abs(s.q(1)) + std::abs(s.q(3)) + std::abs(s.v(1)) + std::abs(s.v(3)) + dy;
-    const double s2 = 2.0 * ((dx + du) * (sx + du) + (dy + dw) * (sy + dw));
-    // The product G a is evaluated once, exactly up to kRoundingUlps ε |G||a|.
-    const Mat24 jac = model.constraint_jacobian(s.q, s.t);
-    const Vec2 ga_scale = jac.cwiseAbs() * s.a.cwiseAbs();
-
-    const double hh = 0.5 * (hp + hm);
-    const Vec2 bound(hh * hh / 6.0 * d4g1 + kRoundingUlps * kEps * (s1 / hh + ga_scale(0)),
-                     hh * hh / 6.0 * d4g2 + kRoundingUlps * kEps * (s2 / hh + ga_scale(1)));
-    for (int i = 0; i < 2; ++i) {
-      const double err = std::abs(from_fd(i) - b(i));
-      worst = std::max(worst, err / bound(i));
-      EXPECT_LE(err, bound(i)) << s.name << " (t = " << s.t << "): b(" << i << ") = " << b(i)
-                               << ", from the difference quotient " << from_fd(i);
-    }
-  }
-  ::testing::Test::RecordProperty("b_fd_worst_error_over_bound", sci(worst));
 }
 
 // ---- h = ∇V ---------------------------------------------------------------------------------------------
@@ -344,16 +171,11 @@ TEST(CarAxis, BiasForcesAreTheGradientOfTheSpringAndGravityPotential) {
 
 // ---- M ------------------------------------------------------------------------------------------------------
 
-TEST(CarAxis, MassMatrixIsSymmetricPositiveDefinite) {
+TEST(CarAxis, MassMatrixIsKTimesTheIdentity) {
+  // (Symmetric positive definite: the conformance suite.)
   const Model model;
   for (const State& s : test_states()) {
-    const Mat44 mass = model.mass_matrix(s.q);
-    EXPECT_EQ(mass, (model.params().k() * Mat44::Identity()).eval()) << s.name;  // K = (M ε²/2) I
-    EXPECT_EQ((mass - mass.transpose()).cwiseAbs().maxCoeff(), 0.0) << s.name;
-    const Eigen::LLT<Mat44> llt(mass);
-    EXPECT_EQ(llt.info(), Eigen::Success) << s.name;
-    const Eigen::SelfAdjointEigenSolver<Mat44> eig(mass);
-    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0) << s.name;
+    EXPECT_EQ(model.mass_matrix(s.q), (model.params().k() * Mat44::Identity()).eval()) << s.name;  // K = (M ε²/2) I
   }
   EXPECT_EQ(model.params().k(), 10.0 * 1e-2 * 1e-2 / 2.0);
   EXPECT_EQ(model.input_matrix(Q::Zero()).rows(), 4);

@@ -1,4 +1,7 @@
-// Property tests for daectl::models::DeltaRobot (docs/theory/delta-robot.md §1-§9, §15, §17, §19).
+// Property tests for daectl::models::DeltaRobot (docs/theory/delta-robot.md §1-§9, §15, §17, §19): the
+// Delta-specific ones. G and Ġ v against differences and AutoDiff (scaled and unscaled constraints), M
+// symmetric positive definite, the energy balance, the cast's values and the projections reaching
+// g = 0 and G v = 0 are checked for every model by tests/conformance/test_conformance.cpp.
 #include <Eigen/Core>
 #include <Eigen/Dense>
 #include <unsupported/Eigen/AutoDiff>
@@ -29,14 +32,17 @@ using S6 = Model::Coordinates;
 using M6 = Model::Matrix6;
 using M36 = Model::Matrix36;
 using M63 = Model::Matrix63;
-using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 18, 1>>;
+/// AutoDiff over the six coordinates (the derivatives checked here are with respect to s).
+using AD = Eigen::AutoDiffScalar<Eigen::Matrix<double, 6, 1>>;
 using ModelAD = DeltaRobot<AD>;
+/// The simulator's scalar: derivatives over the 18 GGL unknowns.
+using AdGgl = Eigen::AutoDiffScalar<Eigen::Matrix<double, 18, 1>>;
 
 static_assert(daectl::ConstrainedModel<DeltaRobot<double>>);
-static_assert(daectl::ConstrainedModel<ModelAD>);
+static_assert(daectl::ConstrainedModel<DeltaRobot<AdGgl>>);
 static_assert(daectl::HasPositionProjection<DeltaRobot<double>>);
 static_assert(daectl::HasVelocityProjection<DeltaRobot<double>>);
-static_assert(daectl::CastableModel<DeltaRobot<double>, AD>);
+static_assert(daectl::CastableModel<DeltaRobot<double>, AdGgl>);
 
 constexpr double kPi = std::numbers::pi;
 
@@ -106,22 +112,11 @@ std::vector<State> random_arbitrary_states(int count, unsigned seed) {
   return out;
 }
 
-M36 fd_constraint_jacobian(const Model& model, const S6& s, double h) {
-  M36 jac;
-  for (int k = 0; k < 6; ++k) {
-    S6 sp = s, sm = s;
-    sp(k) += h;
-    sm(k) -= h;
-    jac.col(k) = (model.constraints(sp) - model.constraints(sm)) / (2.0 * h);
-  }
-  return jac;
-}
-
 /// AutoDiff seeds: s with derivative directions e_0..e_5.
 Eigen::Matrix<AD, 6, 1> seed(const S6& s) {
   Eigen::Matrix<AD, 6, 1> out;
   for (int k = 0; k < 6; ++k) {
-    out(k) = AD(s(k), 18, k);
+    out(k) = AD(s(k), 6, k);
   }
   return out;
 }
@@ -445,38 +440,26 @@ TEST(DeltaRobotKinematics, ParallelSingularityIsReported) {
   EXPECT_EQ(Model().try_forward_kinematics(V3(0.1, std::nan(""), 0.2), q), KinematicStatus::kNotFinite);
 }
 
-TEST(DeltaRobotKinematics, ProjectionsLandOnTheConstraintManifold) {
+TEST(DeltaRobotKinematics, ProjectionsKeepTheActuatedCoordinates) {
+  // The projections are the forward kinematics: θ and θ̇ stay, p and ṗ follow (that they reach
+  // g = 0 and G v = 0: the conformance suite).
   const Model model;
   for (const State& st : random_states(model, 50, 11)) {
     S6 s = st.s;
     s.tail<3>() += V3(0.01, -0.02, 0.015);  // off the manifold
     const S6 sp = model.project_positions(s);
     EXPECT_EIGEN_NEAR(sp.head<3>(), s.head<3>(), 0.0, 0.0);
-    EXPECT_LT(model.constraints(sp).cwiseAbs().maxCoeff(), 1e-14);
     EXPECT_EIGEN_NEAR(sp, st.s, 1e-12, 0.0);
     S6 v = st.v;
     v.tail<3>() += V3(0.3, 0.1, -0.2);
     const S6 vp = model.project_velocities(sp, v);
     EXPECT_EIGEN_NEAR(vp.head<3>(), v.head<3>(), 0.0, 0.0);
-    EXPECT_LT((model.constraint_jacobian(sp) * vp).cwiseAbs().maxCoeff(), 1e-13);
   }
 }
 
 // ------------------------------------------------------------------------------------------
 // Constraint derivatives (§5)
 // ------------------------------------------------------------------------------------------
-
-TEST(DeltaRobotConstraints, JacobianMatchesFiniteDifferences) {
-  for (bool scaled : {true, false}) {
-    DeltaRobotParams<double> prm;
-    prm.scale_constraints = scaled;
-    const Model model(prm);
-    for (const State& st : random_arbitrary_states(30, 5)) {
-      const M36 fd = fd_constraint_jacobian(model, st.s, 1e-6);
-      EXPECT_EIGEN_NEAR(model.constraint_jacobian(st.s), fd, 1e-8, 1e-8);
-    }
-  }
-}
 
 TEST(DeltaRobotConstraints, ScaledRowsAreUnscaledOverTwoL2) {
   DeltaRobotParams<double> prm;
@@ -498,16 +481,6 @@ TEST(DeltaRobotConstraints, ScaledRowsAreUnscaledOverTwoL2) {
   }
 }
 
-TEST(DeltaRobotConstraints, JacobianMatchesAutoDiff) {
-  const Model model;
-  const ModelAD model_ad = model.cast<AD>();
-  for (const State& st : random_arbitrary_states(30, 6)) {
-    const Eigen::Matrix<AD, 3, 1> f = model_ad.constraints(seed(st.s));
-    EXPECT_EIGEN_NEAR(ad_values<3>(f), model.constraints(st.s), 1e-15, 1e-14);
-    EXPECT_EIGEN_NEAR(M36(ad_jacobian<3>(f)), model.constraint_jacobian(st.s), 1e-14, 1e-13);
-  }
-}
-
 TEST(DeltaRobotConstraints, JacobianTimeDerivativesMatchFiniteDifferences) {
   const Model model;
   const double h = 1e-6;
@@ -518,31 +491,20 @@ TEST(DeltaRobotConstraints, JacobianTimeDerivativesMatchFiniteDifferences) {
     const M3 fd_p = (model.platform_constraint_jacobian(sp) - model.platform_constraint_jacobian(sm)) / (2.0 * h);
     EXPECT_EIGEN_NEAR(model.actuated_constraint_jacobian_derivative(st.s, st.v), fd_a, 1e-8, 1e-7);
     EXPECT_EIGEN_NEAR(model.platform_constraint_jacobian_derivative(st.s, st.v), fd_p, 1e-8, 1e-7);
-    const V3 fd_bias = (model.constraint_jacobian(sp) - model.constraint_jacobian(sm)) * st.v / (2.0 * h);
-    EXPECT_EIGEN_NEAR(model.constraint_bias(st.s, st.v), fd_bias, 1e-8, 1e-7);
   }
 }
 
-TEST(DeltaRobotConstraints, BiasAndSecondDerivativesMatchAutoDiff) {
+TEST(DeltaRobotConstraints, SecondDerivativesMatchAutoDiff) {
+  // (Φ_s and its Ġ v against AutoDiff: the conformance suite.)
   const Model model;
   const ModelAD model_ad = model.cast<AD>();
   for (const State& st : random_arbitrary_states(30, 10)) {
     const Eigen::Matrix<AD, 6, 1> s_ad = seed(st.s);
     const Eigen::Matrix<AD, 6, 1> v_ad = constant_ad(st.v);
-    // d(Phi_s v)/ds by AutoDiff; (d(Phi_s v)/ds) v = dPhi_s/dt v.
+    // d(Phi_s v)/ds by AutoDiff.
     const Eigen::Matrix<AD, 3, 1> phiv = model_ad.constraint_jacobian(s_ad) * v_ad;
     const M36 d_phiv = ad_jacobian<3>(phiv);
     EXPECT_EIGEN_NEAR(model.constraint_velocity_jacobian(st.s, st.v), d_phiv, 1e-13, 1e-12);
-    EXPECT_EIGEN_NEAR(model.constraint_bias(st.s, st.v), V3(d_phiv * st.v), 1e-13, 1e-12);
-    // The AutoDiff model's own constraint_bias with a 1-direction seed s + t v.
-    Eigen::Matrix<AD, 6, 1> s_dir;
-    for (int k = 0; k < 6; ++k) s_dir(k) = AD(st.s(k), Eigen::Matrix<double, 18, 1>::Unit(0) * st.v(k));
-    const Eigen::Matrix<AD, 3, 1> bias_ad = model_ad.constraint_bias(seed(st.s), v_ad);
-    EXPECT_EIGEN_NEAR(ad_values<3>(bias_ad), model.constraint_bias(st.s, st.v), 1e-14, 1e-13);
-    const Eigen::Matrix<AD, 3, 1> phiv_dir = model_ad.constraint_jacobian(s_dir) * v_ad;
-    V3 ddt;
-    for (int i = 0; i < 3; ++i) ddt(i) = phiv_dir(i).derivatives()(0);
-    EXPECT_EIGEN_NEAR(model.constraint_bias(st.s, st.v), ddt, 1e-13, 1e-12);
     // d(Phi_s^T lambda)/ds.
     const V3 lambda(1.3, -0.7, 2.1);
     Eigen::Matrix<AD, 3, 1> lambda_ad;
@@ -555,7 +517,9 @@ TEST(DeltaRobotConstraints, BiasAndSecondDerivativesMatchAutoDiff) {
   }
 }
 
-TEST(DeltaRobotConstraints, CastPreservesValues) {
+TEST(DeltaRobotConstraints, CastPreservesProjectionAndEnergies) {
+  // (The members of the model interface on the cast: the conformance suite.) The extras: the
+  // parameters back to double, the position projection and the energies on the AutoDiff scalar.
   const Model model;
   const ModelAD model_ad = model.cast<AD>();
   const DeltaRobot<double> back(model_ad.params().cast<double>());
@@ -563,14 +527,6 @@ TEST(DeltaRobotConstraints, CastPreservesValues) {
   for (const State& st : random_states(model, 5, 12)) {
     const Eigen::Matrix<AD, 6, 1> s_ad = constant_ad(st.s);
     const Eigen::Matrix<AD, 6, 1> v_ad = constant_ad(st.v);
-    const Eigen::Matrix<AD, 6, 6> m_ad = model_ad.mass_matrix(s_ad);
-    EXPECT_DOUBLE_EQ(m_ad(3, 3).value(), model.mass_matrix(st.s)(3, 3));
-    EXPECT_EIGEN_NEAR(ad_values<6>(model_ad.bias_forces(s_ad, v_ad)), model.bias_forces(st.s, st.v), 1e-15, 1e-15);
-    EXPECT_EIGEN_NEAR(ad_values<3>(model_ad.constraint_bias(s_ad, v_ad)), model.constraint_bias(st.s, st.v), 1e-15,
-                      1e-14);
-    const Eigen::Matrix<AD, 6, 3> b_ad = model_ad.input_matrix(s_ad);
-    EXPECT_EQ(b_ad(0, 0).value(), 1.0);
-    EXPECT_EQ(b_ad(3, 0).value(), 0.0);
     // Position projection on the AutoDiff scalar too.
     const Eigen::Matrix<AD, 6, 1> sp_ad = model_ad.project_positions(s_ad);
     EXPECT_EIGEN_NEAR(ad_values<6>(sp_ad), model.project_positions(st.s), 1e-14, 0.0);
@@ -798,14 +754,7 @@ TEST(DeltaRobotEnergy, KineticAndPotential) {
   EXPECT_NEAR(model.kinetic_energy(s, v), 0.5 * 0.0306 * 14.0 + 0.5 * 1.35 * 0.14, 1e-15);
   EXPECT_NEAR(model.potential_energy(s), -1.20663 * (std::sin(0.1) + std::sin(0.2) + std::sin(0.3)) + 1.35 * 9.81 * -0.7,
               1e-12);
-  // g(s) is the gradient of Pi.
-  const double h = 1e-6;
-  for (int k = 0; k < 6; ++k) {
-    S6 sp = s, sm = s;
-    sp(k) += h;
-    sm(k) -= h;
-    EXPECT_NEAR(model.bias_forces(s, v)(k), (model.potential_energy(sp) - model.potential_energy(sm)) / (2.0 * h), 1e-8);
-  }
+  // (h = ∂Π/∂s, velocity-free: the conformance suite's energy balance for every v.)
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 // Redundantly actuated 3-DOF slider PKM (docs/theory/slider-pkm.md §1-§4, §12): kinematics,
 // Jacobian, force distribution, inertia matrix against an independent body-velocity build,
-// Christoffel Coriolis matrix, gravity, energy identity, the §4.5 sanity values, errors.
+// Christoffel Coriolis matrix, gravity, the §4.5 sanity values, errors. M symmetric positive
+// definite, the energy rate equal to the power of the slider forces and the AutoDiff cast's
+// values are checked over the task workspace by the conformance suite
+// (tests/conformance/test_conformance.cpp).
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -147,14 +150,13 @@ TEST(SliderPm3Forces, DistributedForcesReproduceTauAndHaveMinimumNorm) {
 // Inertia, Coriolis, gravity (§4)
 // ---------------------------------------------------------------------------------------------
 
-TEST(SliderPm3Dynamics, MassMatrixIsSymmetricPositiveDefiniteOverTheTaskWorkspace) {
+TEST(SliderPm3Dynamics, MassMatrixIsWellConditionedOverTheTaskWorkspace) {
+  // (Symmetric positive definite: the conformance suite.) Its smallest eigenvalue stays far
+  // from zero over the box.
   const Model model;
   double min_eig = 1e300;
   for (const Q& q : workspace_poses()) {
-    const Eigen::Matrix3d m = model.mass_matrix(q);
-    EXPECT_EIGEN_NEAR(m, m.transpose(), 0.0, 0.0);
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
-    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0) << "q = " << q.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(model.mass_matrix(q));
     min_eig = std::min(min_eig, eig.eigenvalues().minCoeff());
   }
   RecordProperty("min_mass_eigenvalue", std::to_string(min_eig));
@@ -256,29 +258,6 @@ TEST(SliderPm3Dynamics, GravityIsTheGradientOfThePotential) {
       fd(k) = (model.potential_energy(qp) - model.potential_energy(qm)) / (2.0 * h);
     }
     EXPECT_EIGEN_NEAR(model.gravity_forces(q), fd, 1e-6, 1e-8) << "q = " << q.transpose();
-  }
-}
-
-TEST(SliderPm3Dynamics, EnergyRateEqualsThePowerOfTheSliderForces) {
-  // Along q(t) = q + t v, v(t) = v + t a with a from M a = J^T F - C v - G:
-  // d/dt (T + U) = v^T M a + 1/2 v^T Mdot v + G^T v = v^T J^T F  (needs Mdot - 2C skew).
-  const Model model;
-  std::mt19937 rng(3);
-  for (const Q& q : workspace_poses()) {
-    const Q v = random_vector(rng, 0.3);
-    Qa f;
-    for (int i = 0; i < 4; ++i) f(i) = 200.0 * std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
-    const Q tau = model.input_matrix(q) * f;
-    const Q a = model.mass_matrix(q).ldlt().solve(tau - model.bias_forces(q, v));
-    auto energy = [&](double t) {
-      const Q qt = q + t * v;
-      const Q vt = v + t * a;
-      return model.kinetic_energy(qt, vt) + model.potential_energy(qt);
-    };
-    const double h = 1e-5;
-    const double rate = (energy(h) - energy(-h)) / (2.0 * h);
-    const double power = v.dot(tau);
-    EXPECT_NEAR(rate, power, 1e-6 * (1.0 + std::abs(power))) << "q = " << q.transpose();
   }
 }
 
@@ -493,7 +472,8 @@ TEST(SliderPm3Params, InertiaScaleScalesTheDynamicsButNotTheKinematics) {
   }
 }
 
-TEST(SliderPm3Params, CastToAutoDiffGivesTheSameValuesAndExactDerivatives) {
+TEST(SliderPm3Params, CastToAutoDiffGivesExactDerivatives) {
+  // (The cast's values: the conformance suite.) dU/dq = G, dq_a/dq = J and dT/dv = M v by AutoDiff.
   const Model model;
   const SliderPm3<AD6> ad = model.cast<AD6>();
   EXPECT_EQ(ad.params().singularity_tolerance, model.params().singularity_tolerance);
@@ -503,16 +483,11 @@ TEST(SliderPm3Params, CastToAutoDiffGivesTheSameValuesAndExactDerivatives) {
     q_ad(k) = AD6(kQ0(k), 6, k);
     v_ad(k) = AD6(v(k), 6, 3 + k);
   }
-  const Eigen::Matrix<AD6, 3, 1> h = ad.bias_forces(q_ad, v_ad);
-  const Eigen::Matrix<AD6, 3, 4> b = ad.input_matrix(q_ad);
   const AD6 u = ad.potential_energy(q_ad);
   const Eigen::Matrix<AD6, 4, 1> qa = ad.inverse_kinematics(q_ad);
   const AD6 t = ad.kinetic_energy(q_ad, v_ad);
-  const Q h_double = model.bias_forces(kQ0, v);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(h(i).value(), h_double(i), 1e-12);
   EXPECT_NEAR(u.value(), model.potential_energy(kQ0), 1e-12);
   EXPECT_NEAR(t.value(), model.kinetic_energy(kQ0, v), 1e-14);
-  EXPECT_NEAR(b(2, 2).value(), model.actuator_jacobian(kQ0)(2, 2), 1e-15);
   // dU/dq from AutoDiff is G; dq_a/dq from AutoDiff is J; dT/dv from AutoDiff is M v.
   const Q g = model.gravity_forces(kQ0);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(u.derivatives()(k), g(k), 1e-10);
@@ -522,9 +497,6 @@ TEST(SliderPm3Params, CastToAutoDiffGivesTheSameValuesAndExactDerivatives) {
   }
   const Q mv = model.mass_matrix(kQ0) * v;
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(t.derivatives()(3 + k), mv(k), 1e-12);
-  EXPECT_EQ(ad.constraints(q_ad).size(), 0);
-  EXPECT_EQ(ad.constraint_jacobian(q_ad).size(), 0);
-  EXPECT_EQ(ad.constraint_bias(q_ad, v_ad).size(), 0);
 }
 
 }  // namespace
