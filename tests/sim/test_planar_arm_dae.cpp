@@ -1,12 +1,20 @@
 // Planar N-link arm on the inclined wall under IDA (GGL form; docs/theory/arm-on-wall.md §1, §4, §9.4;
-// docs/theory/ggl-sampled-loop.md §2, §4; docs/planar-arm-model.md): for N = 2, 3, 6 the passive arm keeps
-// the energy balance E(t) − E(0) + ∫ q̇ᵀB0 q̇ dt = 0 and the constraint, the multiplier is
+// docs/theory/ggl-sampled-loop.md §2, §4; docs/planar-arm-model.md): for N = 2 and 6 the passive arm
+// keeps the energy balance E(t) − E(0) + ∫ q̇ᵀB0 q̇ dt = 0 and the constraint, the multiplier is
 // the KKT value along the motion, and for a static arm pressed (or pulled) by a joint torque
 // λ is the KKT value with the documented sign (λ > 0 presses on the wall).
+//
+// Compile time (docs/testing.md, "Compile time per translation unit"): every simulated model
+// type instantiates the whole integrator with its AutoDiff Jacobian, so each size here has one:
+// the arm with the dissipated-energy coordinate (WithDissipatedEnergy), whose arm blocks,
+// constraint and W are the arm's own; the plain GglSystem<PlanarArm<2>> is simulated by
+// test_arm_force_position.cpp and benchmarks/bench_arm.cpp. Sizes: N = 2 starts by the
+// inverse kinematics of §7, N = 6 from a folded pose projected onto the wall, with links between
+// others (the general O(N²) terms); N = 3 took the same paths as N = 6. The instantaneous
+// properties of the arm for N = 2, 3, 6 (G, J̇_φ q̇, the energy rate) are in tests/conformance.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +23,7 @@
 #include <utility>
 
 #include "daectl/core/constrained_model.hpp"
+#include "daectl/core/dense_lu.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/models/planar_surface.hpp"
 #include "daectl/sim/consistent_ic.hpp"
@@ -163,11 +172,11 @@ double kkt_multiplier(const PlanarArm<N>& arm, const Vec<N>& q, const Vec<N>& v,
                            arm.gravity_forces(q);
   rhs(N) = -(arm.end_effector_jacobian_derivative(q, v).transpose() * arm.surface().gradient(arm.forward_kinematics(q)).transpose())
                 .dot(v);
-  return k.partialPivLu().solve(rhs)(N);
+  return daectl::DenseLu<N + 1>(k).solve(rhs)(N);  // partial pivoting, as Eigen's partialPivLu
 }
 
 struct RunReport {
-  double max_balance_error = 0.0;        ///< max_t |E(t) − E(0) + D(t)| [J] (D = 0 without the z state)
+  double max_balance_error = 0.0;        ///< max_t |E(t) − E(0) + D(t)| [J]
   double dissipated = 0.0;               ///< D(T) [J]
   double max_kinetic = 0.0;              ///< max_t T(t) [J]
   double max_constraint = 0.0;           ///< max_t |φ| [m]
@@ -176,19 +185,28 @@ struct RunReport {
   double max_abs_multiplier = 0.0;       ///< max_t |λ| [N m²]
   long steps = 0;
   bool completed = false;
-  bool balance_measured = false;         ///< false: damped run without the D state (no balance)
 };
 
-/// Passive run (U = 0) of the plain arm (`with_dissipation` false: GglSystem<PlanarArm<N>>)
-/// or of the arm with the dissipated-energy state (true).
+/// The simulated model of every test here: the arm with its dissipated energy as coordinate z.
 template <int N>
-RunReport passive_run(const PlanarArmParams<N>& params, bool with_dissipation) {
+using ArmWithD = WithDissipatedEnergy<PlanarArm<N>>;
+
+/// q0 of the arm with z(0) = 0.
+template <int N>
+Vec<N + 1> with_zero_dissipation(const Vec<N>& q) {
+  Vec<N + 1> out;
+  out << q, 0.0;
+  return out;
+}
+
+/// Passive run (U = 0) of the arm with the dissipated-energy state.
+template <int N>
+RunReport passive_run(const PlanarArmParams<N>& params) {
   const PlanarArm<N> arm(params);
   const Vec<N> q0 = start_pose(arm);
   RunReport rep;
   auto run = [&](auto model, const auto& q_start) {
     using Model = decltype(model);
-    constexpr int n = Model::kNumCoordinates;
     using System = typename GglRun<Model>::System;
     auto stepper = GglRun<Model>::make(model, q_start, Vec<N>::Zero());
     auto energy = [&](const auto& y) {
@@ -203,7 +221,7 @@ RunReport passive_run(const PlanarArmParams<N>& params, bool with_dissipation) {
       if (!r.ok()) return;
       const auto y = stepper.y();
       const Vec<N> q = y.template segment<N>(System::kQ), v = y.template segment<N>(System::kV);
-      const double dissipated = (n > N) ? y(System::kV + N) : 0.0;  // ż = D
+      const double dissipated = y(System::kV + N);  // ż = D
       const double lambda = y(System::kLambda);
       const double lambda_kkt = kkt_multiplier<N>(arm, q, v, Vec<N>::Zero());
       rep.dissipated = dissipated;
@@ -216,15 +234,8 @@ RunReport passive_run(const PlanarArmParams<N>& params, bool with_dissipation) {
     }
     rep.steps = stepper.statistics().steps;
     rep.completed = true;
-    rep.balance_measured = (n > N) || params.joint_damping.isZero(0.0);
   };
-  if (with_dissipation) {
-    Vec<N + 1> q_aug;
-    q_aug << q0, 0.0;
-    run(WithDissipatedEnergy<PlanarArm<N>>(arm), q_aug);
-  } else {
-    run(arm, q0);
-  }
+  run(ArmWithD<N>(arm), with_zero_dissipation<N>(q0));
   return rep;
 }
 
@@ -238,13 +249,10 @@ class PlanarArmDae : public ::testing::Test {
     return buf;
   }
   static void record(const std::string& prefix, const RunReport& r) {
-    if (r.balance_measured) {
-      ::testing::Test::RecordProperty(prefix + "_energy_balance_error_J", fmt(r.max_balance_error));
-      ::testing::Test::RecordProperty(prefix + "_dissipated_J", fmt(r.dissipated));
-    }
+    ::testing::Test::RecordProperty(prefix + "_energy_balance_error_J", fmt(r.max_balance_error));
+    ::testing::Test::RecordProperty(prefix + "_dissipated_J", fmt(r.dissipated));
     ::testing::Test::RecordProperty(prefix + "_constraint_residual_m", fmt(r.max_constraint));
-    const std::string balance =
-        r.balance_measured ? fmt(r.max_balance_error) + " J, D(2 s) = " + fmt(r.dissipated) + " J" : std::string("n/a");
+    const std::string balance = fmt(r.max_balance_error) + " J, D(2 s) = " + fmt(r.dissipated) + " J";
     std::printf("[ measured ] N = %d %s: |E - E0 + D| <= %s, max T = %.4g J, |phi| <= %.2g m, |Jphi v| <= %.2g m/s, "
                 "|lambda - lambda_KKT|/(1 + |lambda_KKT|) <= %.2g, max|lambda| = %.4g N m^2, %ld steps\n",
                 N, prefix.c_str(), balance.c_str(), r.max_kinetic, r.max_constraint, r.max_velocity_constraint,
@@ -255,7 +263,7 @@ class PlanarArmDae : public ::testing::Test {
   static double energy_bound(const RunReport& r) { return 1e-7 * std::max(1.0, r.max_kinetic); }
 };
 
-using ArmSizes = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>, std::integral_constant<int, 6>>;
+using ArmSizes = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 6>>;
 TYPED_TEST_SUITE(PlanarArmDae, ArmSizes);
 
 TYPED_TEST(PlanarArmDae, DampedArmKeepsTheEnergyBalance) {
@@ -265,7 +273,7 @@ TYPED_TEST(PlanarArmDae, DampedArmKeepsTheEnergyBalance) {
   PlanarArmParams<N> strong;
   strong.joint_damping.setConstant(0.5);
   for (const auto& [params, name] : {std::pair{strong, "strong_damping"}, std::pair{PlanarArmParams<N>{}, "default_damping"}}) {
-    const RunReport r = passive_run<N>(params, true);
+    const RunReport r = passive_run<N>(params);
     TestFixture::record(name, r);
     EXPECT_TRUE(r.completed) << name;
     EXPECT_GT(r.dissipated, 1e4 * TestFixture::energy_bound(r)) << name;
@@ -279,21 +287,22 @@ TYPED_TEST(PlanarArmDae, UndampedArmConservesEnergyAndStaysOnTheWall) {
   constexpr int N = TestFixture::N;
   PlanarArmParams<N> p;
   p.joint_damping.setZero();
-  const RunReport r = passive_run<N>(p, false);
+  const RunReport r = passive_run<N>(p);
   TestFixture::record("undamped", r);
   EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.dissipated, 0.0);  // z̈ = q̇ᵀB0 q̇ = 0: the bookkeeping coordinate stays at rest
   EXPECT_LE(r.max_balance_error, TestFixture::energy_bound(r));
   EXPECT_LE(r.max_constraint, 1e-9);
   EXPECT_LE(r.max_velocity_constraint, 1e-8);
 }
 
 TYPED_TEST(PlanarArmDae, DampedArmMultiplierIsTheKktValue) {
-  // GglSystem<PlanarArm<N>> with the default damping: λ along the motion against the KKT
-  // value from (q, q̇). λ is algebraic (index 2) and outside IDA's error test; its error is
-  // set by the BDF history, not by rtol (measured ≤ 1e-3 relative, docs/planar-arm-model.md).
+  // The arm with the default damping: λ along the motion against the KKT value from (q, q̇).
+  // λ is algebraic (index 2) and outside IDA's error test; its error is set by the BDF history,
+  // not by rtol (measured ≤ 1e-3 relative, docs/planar-arm-model.md).
   constexpr int N = TestFixture::N;
-  const RunReport r = passive_run<N>(PlanarArmParams<N>{}, false);
-  TestFixture::record("plain_default_damping", r);
+  const RunReport r = passive_run<N>(PlanarArmParams<N>{});
+  TestFixture::record("multiplier_default_damping", r);
   EXPECT_TRUE(r.completed);
   EXPECT_LE(r.max_constraint, 1e-9);
   EXPECT_LE(r.max_velocity_constraint, 1e-8);
@@ -305,14 +314,14 @@ TYPED_TEST(PlanarArmDae, MultiplierIsTheContactForceOfAStaticArmPressedOnTheWall
   // the arm then stays at rest and the wall pushes back with n̂ f: λ = f J_φ J_φᵀ > 0. With
   // the opposite torque (pulling, f < 0) λ < 0 (bilateral contact).
   constexpr int N = TestFixture::N;
-  using Run = GglRun<PlanarArm<N>>;
+  using Run = GglRun<ArmWithD<N>>;
   using System = typename Run::System;
   const PlanarArm<N> arm;
   const Vec<N> q0 = start_pose(arm);
   const Eigen::Matrix<double, 1, N> jphi = arm.constraint_jacobian(q0);
   for (const double f : {30.0, -12.0}) {
     const Vec<N> u = arm.gravity_forces(q0) - jphi.transpose() * f;
-    auto stepper = Run::make(arm, q0, u);
+    auto stepper = Run::make(ArmWithD<N>(arm), with_zero_dissipation<N>(q0), u);
     const double expected = f * jphi.squaredNorm();
     const double lambda0 = stepper.y()(System::kLambda);
     EXPECT_NEAR(lambda0, expected, 1e-12 * std::abs(expected)) << "f = " << f;
@@ -331,10 +340,10 @@ TYPED_TEST(PlanarArmDae, MultiplierIsTheContactForceOfAStaticArmPressedOnTheWall
 
 TYPED_TEST(PlanarArmDae, AutoDiffIterationMatrixMatchesFiniteDifferences) {
   constexpr int N = TestFixture::N;
-  using System = typename GglRun<PlanarArm<N>>::System;
+  using System = typename GglRun<ArmWithD<N>>::System;
   PlanarArmParams<N> p;
   p.joint_damping.setConstant(0.3);
-  System system{PlanarArm<N>(p)};
+  System system{ArmWithD<N>(PlanarArm<N>(p))};
   Vec<N> u;
   for (int i = 0; i < N; ++i) u(i) = 3.0 - i;
   system.set_held_input(u);

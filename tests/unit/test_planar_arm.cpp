@@ -1,12 +1,18 @@
 // Planar N-link arm on a surface (docs/theory/arm-on-wall.md §1–§5, §7; docs/planar-arm-model.md):
-// properties for N = 2, 3, 6 against an independent Lagrangian (link Jacobians by AutoDiff),
-// AutoDiff and finite differences; the reference test vectors of §7; the regressor; the
-// surfaces; parameter validation.
+// the arm-specific properties for N = 2 and 6 against an independent Lagrangian (link Jacobians
+// by AutoDiff), AutoDiff and finite differences; the reference test vectors of §7; the
+// regressor; the surfaces; parameter validation. The properties every model shares (G and J̇_φ q̇
+// against differences, M symmetric positive definite, W in G's row space, the energy balance with
+// damping and input, the AutoDiff cast) are checked for N = 2, 6 on the wall and N = 3 on a circle
+// by the conformance suite (tests/conformance/test_conformance.cpp).
+//
+// Sizes: N = 2 is the published arm (the closed forms of §3, the regressor, IK); N = 6 has links
+// with neighbours on both sides, so every index pattern of the O(N²) recursions (first, middle and
+// last link, the pairs j < k with links between them) occurs; N = 3 would run the same loops with
+// the same patterns and adds no coverage here (conformance keeps it, on the circle).
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <unsupported/Eigen/AutoDiff>
@@ -39,10 +45,8 @@ using AdGgl = Eigen::AutoDiffScalar<Eigen::Matrix<double, 2 * N + 2, 1>>;
 
 // ---- the model-interface concept holds for double and for the GGL-sized AutoDiff scalar -------
 static_assert(daectl::ConstrainedModel<PlanarArm<2>>);
-static_assert(daectl::ConstrainedModel<PlanarArm<3>>);
 static_assert(daectl::ConstrainedModel<PlanarArm<6>>);
 static_assert(daectl::ConstrainedModel<PlanarArm<2, InclinedWall<AdGgl<2>>>>);
-static_assert(daectl::ConstrainedModel<PlanarArm<3, InclinedWall<AdGgl<3>>>>);
 static_assert(daectl::ConstrainedModel<PlanarArm<6, InclinedWall<AdGgl<6>>>>);
 static_assert(daectl::ConstrainedModel<PlanarArm<3, CircularSurface<AdGgl<3>>>>);
 static_assert(daectl::HasConstraintForceMatrix<PlanarArm<6>>);
@@ -132,13 +136,9 @@ class PlanarArmProperties : public ::testing::Test {
  public:
   static constexpr int N = NType::value;
   using Arm = PlanarArm<N>;
-  using CircleArm = PlanarArm<N, CircularSurface<double>>;
   using V = Vec<N>;
 
-  PlanarArmProperties()
-      : params(irregular_params<N>()),
-        arm(params),
-        circle_arm(params, CircularSurface<double>(Eigen::Vector2d(0.9, 0.4), 0.35, FreeSide::kOutside)) {}
+  PlanarArmProperties() : params(irregular_params<N>()), arm(params) {}
 
   V random_vector(double scale) {
     V x;
@@ -148,24 +148,20 @@ class PlanarArmProperties : public ::testing::Test {
 
   PlanarArmParams<N> params;
   Arm arm;
-  CircleArm circle_arm;
   std::mt19937 rng{20240601u + N};
   std::uniform_real_distribution<double> uniform{-1.0, 1.0};
   static constexpr int kTrials = 20;
 };
 
-using ArmSizes = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 3>, std::integral_constant<int, 6>>;
+using ArmSizes = ::testing::Types<std::integral_constant<int, 2>, std::integral_constant<int, 6>>;
 TYPED_TEST_SUITE(PlanarArmProperties, ArmSizes);
 
-TYPED_TEST(PlanarArmProperties, MassMatrixIsSymmetricPositiveDefiniteAndMatchesLinkJacobians) {
+TYPED_TEST(PlanarArmProperties, MassMatrixMatchesLinkJacobians) {
+  // (Symmetric positive definite: the conformance suite.)
   constexpr int N = TestFixture::N;
   for (int t = 0; t < TestFixture::kTrials; ++t) {
     const Vec<N> q = this->random_vector(3.0);
-    const Eigen::Matrix<double, N, N> h = this->arm.mass_matrix(q);
-    EXPECT_EIGEN_NEAR(h, h.transpose(), 0.0, 0.0);
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(h);
-    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
-    EXPECT_EIGEN_NEAR(h, reference_mass_matrix<N>(this->params, q), 1e-12, 1e-12);
+    EXPECT_EIGEN_NEAR(this->arm.mass_matrix(q), reference_mass_matrix<N>(this->params, q), 1e-12, 1e-12);
   }
 }
 
@@ -217,10 +213,10 @@ TYPED_TEST(PlanarArmProperties, GravityIsTheGradientOfThePotential) {
   }
 }
 
-TYPED_TEST(PlanarArmProperties, KinematicJacobiansAndConstraintBiasMatchAutoDiff) {
+TYPED_TEST(PlanarArmProperties, KinematicJacobiansMatchAutoDiff) {
+  // (J_φ, J̇_φ q̇ and φ of the wall and of a circle, and the energy balance: the conformance suite.)
   constexpr int N = TestFixture::N;
   const auto wall_ad = this->arm.template cast<AdN<N>>();
-  const auto circle_ad = this->circle_arm.template cast<AdN<N>>();
   for (int t = 0; t < TestFixture::kTrials; ++t) {
     const Vec<N> q = this->random_vector(3.0), v = this->random_vector(2.0);
     const Eigen::Matrix<AdN<N>, N, 1> qa = seeded<N>(q);
@@ -239,49 +235,17 @@ TYPED_TEST(PlanarArmProperties, KinematicJacobiansAndConstraintBiasMatchAutoDiff
     EXPECT_EIGEN_NEAR(this->arm.end_effector_jacobian_derivative(q, v), jxdot, 1e-12, 1e-12);
     const Eigen::Vector2d xb = jxdot * v;
     EXPECT_EIGEN_NEAR(this->arm.end_effector_acceleration_bias(q, v), xb, 1e-12, 1e-12);
-    // J_φ = ∂φ/∂q and J̇_φ q̇ for the wall (φ_XX = 0) and the circle (φ_XX = I/R).
-    auto check_constraint = [&](const auto& model, const auto& model_ad, const char* name) {
-      const AdN<N> phi = model_ad.constraints(qa)(0);
-      const Eigen::Matrix<double, 1, N> jphi = model.constraint_jacobian(q);
-      EXPECT_EIGEN_NEAR(jphi, phi.derivatives().transpose(), 1e-13, 1e-12) << name;
-      const Eigen::Matrix<AdN<N>, 1, N> jphi_ad = model_ad.constraint_jacobian(qa);
-      const AdN<N> jphi_v = (jphi_ad * constant<N>(v))(0);
-      EXPECT_NEAR(model.constraint_bias(q, v)(0), jphi_v.derivatives().dot(v), 1e-11) << name;
-      EXPECT_NEAR(model.constraints(q)(0), phi.value(), 1e-14) << name;
-    };
-    check_constraint(this->arm, wall_ad, "wall");
-    check_constraint(this->circle_arm, circle_ad, "circle");
-  }
-}
-
-TYPED_TEST(PlanarArmProperties, EnergyRateEqualsInputPowerMinusDampingUnconstrained) {
-  // Unconstrained motion H a = U − C v − B0 v − G: d/dt(T + Π) = vᵀ(U − B0 v), by central
-  // differences of the energy along (q + τ v, v + τ a).
-  constexpr int N = TestFixture::N;
-  for (int t = 0; t < TestFixture::kTrials; ++t) {
-    const Vec<N> q = this->random_vector(3.0), v = this->random_vector(2.0), u = this->random_vector(20.0);
-    const Eigen::Matrix<double, N, N> h = this->arm.mass_matrix(q);
-    const Vec<N> a = h.ldlt().solve(u - this->arm.bias_forces(q, v));
-    const double tau = 1e-5;
-    const double rate = (this->arm.total_energy(q + tau * v, v + tau * a) - this->arm.total_energy(q - tau * v, v - tau * a)) /
-                        (2.0 * tau);
-    const double power = v.dot(u - this->params.joint_damping.cwiseProduct(v));
-    EXPECT_NEAR(rate, power, 1e-6 * (1.0 + std::abs(power)));
   }
 }
 
 TYPED_TEST(PlanarArmProperties, ConstraintForceMatrixIsMinusThePseudoInverseTranspose) {
+  // (W in G's row space, i.e. no virtual power: the conformance suite.)
   constexpr int N = TestFixture::N;
   for (int t = 0; t < TestFixture::kTrials; ++t) {
     const Vec<N> q = this->random_vector(3.0);
     const Eigen::Matrix<double, 1, N> g = this->arm.constraint_jacobian(q);
     const Eigen::Matrix<double, 1, N> w = this->arm.constraint_force_matrix(q);
-    // Same row space: [W; G] has rank 1, and W Gᵀ = −1 (so W = −(G Gᵀ)⁻¹ G exactly).
-    Eigen::Matrix<double, 2, N> stacked;
-    stacked << w, g;
-    Eigen::FullPivLU<Eigen::Matrix<double, 2, N>> lu(stacked);
-    lu.setThreshold(1e-12);
-    EXPECT_EQ(lu.rank(), 1);
+    // W Gᵀ = −1: with the same row space (conformance), W = −(G Gᵀ)⁻¹ G exactly.
     EXPECT_NEAR((w * g.transpose())(0), -1.0, 1e-14);
     // Wᵀλ = −J_φ^{T+}λ with the Moore–Penrose pseudo-inverse computed independently.
     const Eigen::MatrixXd pinv = Eigen::MatrixXd(g).completeOrthogonalDecomposition().pseudoInverse();  // N×1
@@ -298,32 +262,15 @@ TYPED_TEST(PlanarArmProperties, ConstraintForceMatrixIsMinusThePseudoInverseTran
   }
 }
 
-TYPED_TEST(PlanarArmProperties, AutoDiffCastGivesTheSameValues) {
-  constexpr int N = TestFixture::N;
-  using Ad = AdGgl<N>;
-  const auto ad_arm = this->arm.template cast<Ad>();
-  const Vec<N> q = this->random_vector(3.0), v = this->random_vector(2.0);
-  Eigen::Matrix<Ad, N, 1> qa, va;
-  for (int i = 0; i < N; ++i) {
-    qa(i) = Ad(q(i), 2 * N + 2, i);
-    va(i) = Ad(v(i), 2 * N + 2, N + i);
-  }
-  const Eigen::Matrix<Ad, N, N> h = ad_arm.mass_matrix(qa);
-  const Eigen::Matrix<Ad, N, 1> b = ad_arm.bias_forces(qa, va);
-  const Eigen::Matrix<Ad, 1, N> w = ad_arm.constraint_force_matrix(qa);
-  const Eigen::Matrix<double, N, N> h_ref = this->arm.mass_matrix(q);
-  const Vec<N> b_ref = this->arm.bias_forces(q, v);
-  const Eigen::Matrix<double, 1, N> w_ref = this->arm.constraint_force_matrix(q);
-  for (int i = 0; i < N; ++i) {
-    EXPECT_DOUBLE_EQ(b(i).value(), b_ref(i));
-    EXPECT_DOUBLE_EQ(w(i).value(), w_ref(i));
-    for (int j = 0; j < N; ++j) EXPECT_DOUBLE_EQ(h(i, j).value(), h_ref(i, j));
-  }
-  EXPECT_DOUBLE_EQ(ad_arm.constraint_bias(qa, va)(0).value(), this->arm.constraint_bias(q, v)(0));
-  // And back to double.
-  const auto back = ad_arm.template cast<double>();
-  static_assert(std::is_same_v<std::remove_cv_t<decltype(back)>, PlanarArm<N>>);
-  EXPECT_EIGEN_NEAR(back.mass_matrix(q), h_ref, 0.0, 0.0);
+TEST(PlanarArmCast, AutoDiffAndBackToDoubleIsTheSameArm) {
+  // (The cast's values and derivatives: the conformance suite.) The round trip gives the double
+  // arm type back, with the same parameters.
+  const PlanarArm<6> arm(irregular_params<6>());
+  const auto back = arm.cast<AdN<6>>().cast<double>();
+  static_assert(std::is_same_v<std::remove_cv_t<decltype(back)>, PlanarArm<6>>);
+  const Vec<6> q = Vec<6>::LinSpaced(0.3, -0.4);
+  EXPECT_EIGEN_NEAR(back.mass_matrix(q), arm.mass_matrix(q), 0.0, 0.0);
+  EXPECT_EIGEN_NEAR(back.params().joint_damping, arm.params().joint_damping, 0.0, 0.0);
 }
 
 // ---- two-link arm: the reference test vectors of docs/theory/arm-on-wall.md §7 -----------------------------
