@@ -50,7 +50,7 @@ Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::
   // Multipliers are not in the error test; their Newton weights are derived by the library
   // (docs/theory/ggl-sampled-loop.md §3.2).
   daectl::sim::Disturbances<6> disturbances;
-  if (noise > 0) disturbances.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), 1);
+  if (noise > 0) disturbances.noise = daectl::WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), 1);
   Run run;
   run.theta.reserve(static_cast<std::size_t>(kDuration / s.sample_period) + 1);
   run.result = daectl::sim::simulate(model, controller, reference, s0, Vector<double, 6>::Zero(), disturbances, s,

@@ -88,7 +88,7 @@ void bench_loop(benchmark::State& state, const Controller& c) {
   daectl::sim::Disturbances<3> d;
   daectl::sim::LoopResult r;
   for (auto _ : state) {
-    d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 2015);
+    d.noise = daectl::WhiteNoise<3>(Vector3d::Constant(0.005), 2015);
     r = daectl::sim::simulate(Model{}, c, PkmCircle{}, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
                               [](const auto&) {});
   }

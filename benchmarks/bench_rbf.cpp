@@ -1,4 +1,4 @@
-// Google Benchmark programs for the Gaussian RBF network (controllers/rbf_network.hpp) at the
+// Google Benchmark programs for the Gaussian RBF network (approximation/rbf_network.hpp) at the
 // size of the slider-PKM compensator (docs/theory/slider-pkm.md §7): 9 inputs, 3 outputs,
 // 200 centres, b = 2, κ = 1e-8.
 //

@@ -117,7 +117,7 @@ Metrics run(const Variant& v, const Options& o) {
   s.tolerances.controller_state = 1e-9;
   sim::Disturbances<2> d;
   if (v.perturbed) d.smooth.add(Vector<double, 2>::Constant(o.perturbation), 1.0);
-  if (o.noise > 0.0) d.noise = sim::WhiteNoise<2>(Vector<double, 2>::Constant(o.noise), o.seed);
+  if (o.noise > 0.0) d.noise = WhiteNoise<2>(Vector<double, 2>::Constant(o.noise), o.seed);
 
   const std::string path = (std::filesystem::path(o.out) / ("arm_force_position_" + v.name + ".csv")).string();
   io::CsvWriter csv(path, {"t", "q1", "q2", "dq1", "dq2", "x", "y", "x_d", "y_d", "lambda", "lambda_d", "u1", "u2", "phi",

@@ -157,7 +157,7 @@ Metrics run(const std::string& name, const Controller& controller, const Model& 
   s.tolerances.position = 1e-10;  // ≈ rtol × 10 mm
   s.tolerances.velocity = 1e-8;
   sim::Disturbances<3> d;
-  if (o.noise > 0.0) d.noise = sim::WhiteNoise<3>(Vector3d::Constant(o.noise), o.seed);
+  if (o.noise > 0.0) d.noise = WhiteNoise<3>(Vector3d::Constant(o.noise), o.seed);
 
   const std::string file = (std::filesystem::path(o.out) / ("pkm_compare_" + name + ".csv")).string();
   io::CsvWriter csv(file, {"t", "y", "z", "beta", "dy", "dz", "dbeta", "y_d", "z_d", "beta_d", "F1", "F2", "F3", "F4",

@@ -142,7 +142,7 @@ struct DeltaOptions {
   [[nodiscard]] sim::Disturbances<6> disturbances() const {
     sim::Disturbances<6> d;
     if (noise > 0.0) {
-      d.noise = sim::WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), seed);
+      d.noise = WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), seed);
       if (sinusoid) {
         // 0.5·[sin 20t, cos 20t, sin 20t, sin 20t, cos 20t, sin 20t] (docs/theory/delta-robot.md §17), scaled to NOISE.
         const double half_pi = 1.5707963267948966;

@@ -78,7 +78,7 @@ TEST(PkmAllocations, SampledLoopAllocatesNothingPerSample) {
   s.duration = 0.2;
   s.restart = daectl::sim::RestartPolicy::kShiftHistory;
   daectl::sim::Disturbances<3> d;
-  d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 1);
+  d.noise = daectl::WhiteNoise<3>(Vector3d::Constant(0.005), 1);
   daectl::testing::SampleWindowAllocationCounter window(20, 180);
   (void)daectl::sim::simulate(model, c, PkmCircle{}, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
                               [&](const auto& sample) { window.observe(sample.index); });

@@ -84,7 +84,7 @@ TEST_F(LoopAllocations, SampledBacksteppingWithHistoryShift) {
 TEST_F(LoopAllocations, SampledDscSmcWithReinitializationAndNoise) {
   const daectl::controllers::DscSmc c(model);
   daectl::sim::Disturbances<6> d;
-  d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 3);
+  d.noise = daectl::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 3);
   d.smooth.add(Vector<double, 6>::Constant(0.5), 20.0);
   EXPECT_EQ(allocations_in_loop(c, settings(daectl::sim::RestartPolicy::kReinitialize, daectl::sim::ControllerMode::kSampled), d), 0u);
 }

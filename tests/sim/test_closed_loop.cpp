@@ -81,7 +81,7 @@ LoopSettings settings_for(ControllerMode mode) {
 
 daectl::sim::Disturbances<2> seeded_noise() {
   daectl::sim::Disturbances<2> d;
-  d.noise = daectl::sim::WhiteNoise<2>(Eigen::Vector2d(0.05, 0.05), 7);
+  d.noise = daectl::WhiteNoise<2>(Eigen::Vector2d(0.05, 0.05), 7);
   return d;
 }
 

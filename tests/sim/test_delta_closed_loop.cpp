@@ -155,7 +155,7 @@ TEST_F(DeltaClosedLoop, WhiteNoiseKeepsTheErrorBounded) {
   // σ = 0.5 N·m per motor, held per 1 ms sample; both controllers stay within 2e-2 rad
   // (docs/theory/delta-robot.md §14 gives ≈4e-2 rad for backstepping under the larger mismatch case).
   daectl::sim::Disturbances<6> d;
-  d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 7);
+  d.noise = daectl::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 7);
   const ErrorTrace b = run(Backstepping(model), reference, model, delta_settings(2.0), 1.0, d);
   const ErrorTrace c = run(DscSmc(model), reference, model, delta_settings(2.0), 1.0, d);
   EXPECT_LT(b.max_after, 2e-2);
@@ -169,7 +169,7 @@ TEST_F(DeltaClosedLoop, HistoryShiftAgreesWithATightReinitializedReference) {
   // crosses a jump): the joint trajectories agree within 1e-6 rad, and the constraints hold to
   // 1e-9 m. The noise makes every sample's jump large (σ = 0.5 N·m).
   daectl::sim::Disturbances<6> d;
-  d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 11);
+  d.noise = daectl::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 11);
   auto trajectory = [&](daectl::sim::RestartPolicy policy, double rtol, std::optional<double> h0, double& residual) {
     LoopSettings s = delta_settings(1.0, rtol);
     s.restart = policy;
@@ -200,7 +200,7 @@ TEST_F(DeltaClosedLoop, HistoryShiftReportsTheMultipliersOfTheNewInput) {
   // the state returned by y() did not (docs/ida-sampled-loops.md). The noise makes every jump
   // large; the bound 1e-6 of max |λ| is far below the jumps (≈ 1e-2 of max |λ| here).
   daectl::sim::Disturbances<6> d;
-  d.noise = daectl::sim::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 3);
+  d.noise = daectl::WhiteNoise<6>((Vector<double, 6>() << 0.5, 0.5, 0.5, 0, 0, 0).finished(), 3);
   LoopSettings s = delta_settings(0.3);
   s.restart = daectl::sim::RestartPolicy::kShiftHistory;
   double max_diff = 0.0, max_lambda = 0.0, max_jump = 0.0;

@@ -61,7 +61,7 @@ PkmRun run(const Controller& controller, double duration = 4.0,
   s.ida.relative_tolerance = rtol;
   s.ida.initial_step = 1e-6;
   daectl::sim::Disturbances<3> d;
-  d.noise = daectl::sim::WhiteNoise<3>(Vector3d::Constant(0.005), 2015);  // §10: τ_d = 0.005·randn, held
+  d.noise = daectl::WhiteNoise<3>(Vector3d::Constant(0.005), 2015);  // §10: τ_d = 0.005·randn, held
   PkmRun r;
   daectl::sim::simulate(plant, controller, path, Model::reference_initial_pose(), Vector3d::Zero(), d, s,
                         [&](const auto& sample) {

@@ -123,7 +123,7 @@ TEST(SampleSchema, RefusesEmptyRepeatedOrSeparatorNamesAndWrongRows) {
 
 TEST(WhiteNoise, IsReproducibleForASeedAndHasTheRequestedSpread) {
   daectl::Vector<double, 2> sigma(0.5, 2.0);
-  daectl::sim::WhiteNoise<2> a(sigma, 42), b(sigma, 42), c(sigma, 43);
+  daectl::WhiteNoise<2> a(sigma, 42), b(sigma, 42), c(sigma, 43);
   const daectl::Vector<double, 2> first = a.draw();
   EXPECT_EIGEN_NEAR(first, b.draw(), 0.0, 0.0);
   EXPECT_GT((first - c.draw()).norm(), 0.0);
@@ -145,7 +145,7 @@ TEST(WhiteNoise, IsReproducibleForASeedAndHasTheRequestedSpread) {
 
 TEST(WhiteNoise, InvalidSigmaNamesTheComponent) {
   try {
-    daectl::sim::WhiteNoise<3> bad(daectl::Vector<double, 3>(0.1, -1.0, 0.0), 1);
+    daectl::WhiteNoise<3> bad(daectl::Vector<double, 3>(0.1, -1.0, 0.0), 1);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("standard_deviation[1]"), std::string::npos) << e.what();
@@ -153,7 +153,7 @@ TEST(WhiteNoise, InvalidSigmaNamesTheComponent) {
 }
 
 TEST(SinusoidalDisturbance, SumsItsTerms) {
-  daectl::sim::SinusoidalDisturbance<2> d;
+  daectl::SinusoidalDisturbance<2> d;
   d.add(daectl::Vector<double, 2>(0.5, 1.0), 20.0, daectl::Vector<double, 2>(0.0, M_PI / 2));
   d.add(daectl::Vector<double, 2>(0.1, 0.0), 3.0);
   const double t = 0.37;

@@ -77,6 +77,22 @@ class BoundReference {
     return controller_.state_derivative(t, y, x, r);
   }
 
+  /// Only for a law that has `compute_and_state_derivative(t, y, x, r)`: both from one
+  /// evaluation of the reference and the law (the continuous loop's residual calls this).
+  template <class Measurement>
+    requires requires(const Controller& c, double t, const Measurement& y, const State& x, const FollowedReference& r) {
+      { c.compute_and_state_derivative(t, y, x, r) } noexcept;
+    }
+  [[nodiscard]] auto compute_and_state_derivative(double t, const Measurement& y, const State& x) const noexcept {
+    FollowedReference r{};
+    if (evaluate_reference(generator_, t, r) != KinematicStatus::kOk) {
+      std::remove_cvref_t<decltype(controller_.compute_and_state_derivative(t, y, x, r))> out{};
+      out.control.status = ControlStatus::kReferenceUnavailable;
+      return out;
+    }
+    return controller_.compute_and_state_derivative(t, y, x, r);
+  }
+
   template <class Measurement>
   [[nodiscard]] std::string describe_failure(double t, const Measurement& y, const State& x) const {
     FollowedReference r{};

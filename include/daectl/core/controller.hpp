@@ -17,7 +17,7 @@
 /// | `compute(t, y, x[, r])` | every sample (sampled) or every residual evaluation (continuous) | `noexcept`, no heap; returns `ControlOutput<nu>` or a type derived from it (e.g. `ControlOutputWithTerms<nu, nr>`, which adds the reference and error it used); the loop logs the whole value in `LoopSample::control` |
 /// | `advance_state(t, Ts, y, x[, r])` | sampled mode, after the input of [t, t+Ts) is computed | `noexcept`, no heap; advances x to t+Ts with u held; returns `ControlStatus` (a status other than kOk stops the loop, x unchanged) or `void` for an update that cannot fail |
 /// | `state_derivative(t, y, x[, r])` | continuous mode only (optional member) | `noexcept`, smooth in (y, x) |
-/// | `compute_and_state_derivative(t, y, x)` | optional, continuous mode, controllers without a reference | both results from one evaluation (`ControlAndRate`) |
+/// | `compute_and_state_derivative(t, y, x[, r])` | optional, continuous mode | both results from one evaluation (`ControlAndRate`) |
 /// | `describe_failure(t, y, x[, r])` | optional; after a failed `compute` | returns a std::string for the error message |
 /// | `kFeedsThroughMultipliers` | optional `static constexpr bool` | the control reads λ; the sampled loop then solves λ_k = Λ(q_k, v_k, u(λ_k)) with the plant's KKT system before holding u_k |
 ///

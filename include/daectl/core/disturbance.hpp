@@ -115,11 +115,4 @@ class WhiteNoise {
   bool has_spare_ = false;
 };
 
-namespace sim {
-/// The names of daectl 0.1, when this header was sim/disturbance.hpp (CHANGELOG.md); new code
-/// writes daectl::SinusoidalDisturbance and daectl::WhiteNoise.
-using daectl::SinusoidalDisturbance;
-using daectl::WhiteNoise;
-}  // namespace sim
-
 }  // namespace daectl
