@@ -9,6 +9,7 @@
 #     + tests/support/alloc_counter.cpp -> daectl_alloc_tests (daectl::sim)      label unit
 #   tests/regression/**/*.cpp  -> daectl_regression_tests  (daectl::sim)         label regression
 #   header_self_containment    every include/daectl/**/*.hpp compiled alone    label unit
+#   umbrella_headers           daectl/<part>.hpp includes each API header of the part  label unit
 #   consumer                   install + find_package() smoke project          label unit
 #   consumer_add_subdirectory  add_subdirectory() smoke project                 label unit
 #
@@ -99,7 +100,7 @@ foreach(_header IN LISTS DAECTL_PUBLIC_HEADERS)
 #include <${_header}>
 #include <${_header}>  // twice: the include guard must hold
 ")
-  if(_header MATCHES "^daectl/sim/")
+  if(_header MATCHES "^daectl/sim(/|\\.hpp$)")  # the sim/ headers and their umbrella daectl/sim.hpp
     list(APPEND _hc_sim_sources "${_src}")
   else()
     list(APPEND _hc_core_sources "${_src}")
@@ -127,6 +128,13 @@ add_test(NAME header_self_containment
   COMMAND "${CMAKE_COMMAND}" --build "${CMAKE_BINARY_DIR}" --target daectl_header_check
           --config $<CONFIG>)
 set_tests_properties(header_self_containment PROPERTIES LABELS unit TIMEOUT 1200)
+
+# Each part's umbrella header (daectl/<part>.hpp) includes every API header of the part and no
+# private (detail/) one.
+add_test(NAME umbrella_headers
+  COMMAND "${CMAKE_COMMAND}" -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/tools/check_umbrella_headers.cmake")
+set_tests_properties(umbrella_headers PROPERTIES LABELS unit)
 
 # --- compile-fail diagnostics ----------------------------------------------------------------------
 # A model with a wrongly sized member is rejected by check_constrained_model's message naming the
