@@ -6,6 +6,7 @@
 
 #include "daectl/models/cartesian_pendulum.hpp"
 #include "daectl/models/delta_robot.hpp"
+#include "daectl/models/delta_robot_params.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/models/planar_surface.hpp"
 #include "daectl/models/slider_crank.hpp"
