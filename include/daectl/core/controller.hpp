@@ -48,10 +48,22 @@ struct PlantMeasurement {
 };
 
 /// Result of one controller evaluation: the input to hold and whether it is usable.
+///
+/// A law that computes its terms first builds its output with `from`: `return Output::from(e.status, e.u);`.
 template <int NU>
 struct ControlOutput {
   Vector<double, NU> u = Vector<double, NU>::Zero();
   ControlStatus status = ControlStatus::kOk;
+
+  /// The output of a law whose terms ended with `status` and input `u`: u as given if the
+  /// status is kOk, else zero u with that status (`compute`'s contract). `u` is not read on failure.
+  template <class Derived>
+  [[nodiscard]] static ControlOutput from(ControlStatus status, const Eigen::MatrixBase<Derived>& u) noexcept {
+    ControlOutput out;
+    out.status = status;
+    if (status == ControlStatus::kOk) out.u = u;
+    return out;
+  }
 };
 
 /// A control output that also carries what the law saw as vectors: its reference and its error
@@ -61,6 +73,19 @@ template <int NU, int NR>
 struct ControlOutputWithTerms : ControlOutput<NU> {
   Vector<double, NR> reference = Vector<double, NR>::Zero();
   Vector<double, NR> error = Vector<double, NR>::Zero();
+
+  /// As `ControlOutput::from` (u only on kOk, else zero u), with the reference and the error
+  /// the law used; those two are kept as given whatever the status (what the law saw).
+  template <class DerivedU, class DerivedR, class DerivedE>
+  [[nodiscard]] static ControlOutputWithTerms from(ControlStatus status, const Eigen::MatrixBase<DerivedU>& u,
+                                                   const Eigen::MatrixBase<DerivedR>& reference,
+                                                   const Eigen::MatrixBase<DerivedE>& error) noexcept {
+    ControlOutputWithTerms out;
+    static_cast<ControlOutput<NU>&>(out) = ControlOutput<NU>::from(status, u);
+    out.reference = reference;
+    out.error = error;
+    return out;
+  }
 };
 
 namespace detail {
