@@ -158,10 +158,7 @@ class Backstepping {
   /// u per §12; zero u and a non-kOk status on failure. noexcept, allocation-free.
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& /*x*/, const Reference& r) const noexcept {
     const BacksteppingTerms e = terms(t, y, r);
-    Output out;
-    out.status = e.status;
-    if (e.status == ControlStatus::kOk) out.u = e.u;
-    return out;
+    return Output::from(e.status, e.u);
   }
 
   /// No state to advance: always kOk.

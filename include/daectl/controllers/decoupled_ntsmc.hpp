@@ -221,7 +221,8 @@ class DecoupledNtsmc {
 
   /// F = J(JᵀJ)⁻¹τ; zero F and a non-kOk status on failure. noexcept, allocation-free.
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
-    return detail::output_of(terms(t, y, x, r));
+    const DntsmcTerms e = terms(t, y, x, r);
+    return Output::from(e.status, e.forces);
   }
 
   /// Advances ρ (exactly, s held), d̂ (Euler), the velocity memory and the z memory over [t, t+Ts].

@@ -205,10 +205,7 @@ class DscSmc {
   /// u per §13; zero u and a non-kOk status on failure. noexcept, allocation-free.
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
     const DscSmcTerms e = terms(t, y, x, r);
-    Output out;
-    out.status = e.status;
-    if (e.status == ControlStatus::kOk) out.u = e.u;
-    return out;
+    return Output::from(e.status, e.u);
   }
 
   /// Exact filter advance over [t, t+Ts] with α1 = α1(t, y) held:

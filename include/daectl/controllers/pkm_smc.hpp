@@ -102,7 +102,8 @@ class PkmSmc {
 
   /// F = J(JᵀJ)⁻¹τ; zero F and a non-kOk status on failure. noexcept, allocation-free.
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& r) const noexcept {
-    return detail::output_of(terms(t, y, x, r));
+    const PkmSmcTerms e = terms(t, y, x, r);
+    return Output::from(e.status, e.forces);
   }
 
   /// Stores q̇ and t of this sample (the memory of the delayed acceleration); kNotFinite and x

@@ -331,7 +331,8 @@ class TsmForcePosition {
   }
 
   [[nodiscard]] Output compute(double t, const Measurement& y, const State& x, const Reference& ref) const noexcept {
-    return output_of(terms(t, y, x, ref));
+    const TsmForcePositionTerms e = terms(t, y, x, ref);
+    return Output::from(e.status, e.u);
   }
 
   /// σ̇_p, σ̇_F, ΔF' = λ − λ_d, and zero for the latched values.
@@ -345,7 +346,7 @@ class TsmForcePosition {
                                                                            const State& x,
                                                                            const Reference& ref) const noexcept {
     const TsmForcePositionTerms e = terms(t, y, x, ref);
-    return {output_of(e), rates(e, y, ref)};
+    return {Output::from(e.status, e.u), rates(e, y, ref)};
   }
 
   /// Sampled update over [t, t + Ts] with forward Euler (the integrands held at t); the terms'
@@ -377,13 +378,6 @@ class TsmForcePosition {
   static bool is_finite_reference(const Reference& r) noexcept {
     return r.position.allFinite() && r.velocity.allFinite() && r.acceleration.allFinite() && std::isfinite(r.force) &&
            std::isfinite(r.force_rate);
-  }
-
-  static Output output_of(const TsmForcePositionTerms& e) noexcept {
-    Output out;
-    out.status = e.status;
-    if (e.status == ControlStatus::kOk) out.u = e.u;
-    return out;
   }
 
   /// |Ω| = |J_φI/J_φD| at q_d(t) at most kMaxPartitionRatio, else std::invalid_argument.

@@ -107,14 +107,6 @@ void generalized_and_slider_forces(const models::SliderPm3<double>& model, Compe
   out.status = distribute(model, y.q, out.tau, out.forces);
 }
 
-/// The held input of a law's terms: F on success, zero F and the status otherwise.
-inline PkmOutput output_of(const PkmLawTerms& e) noexcept {
-  PkmOutput out;
-  out.status = e.status;
-  if (e.status == ControlStatus::kOk) out.u = e.forces;
-  return out;
-}
-
 /// Why a PKM controller failed at (t, q, q̇) with the reference sample r: non-finite input or
 /// reference, or the kinematic status of the controller's model at q (unreachable pose, serial
 /// or parallel singularity).
