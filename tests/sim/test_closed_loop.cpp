@@ -10,6 +10,7 @@
 
 #include "daectl/sim/closed_loop.hpp"
 #include "tests/models/point_on_circle.hpp"
+#include "tests/support/loop_settings.hpp"
 
 namespace {
 
@@ -69,15 +70,7 @@ struct HoldWeight {
   void advance_state(double, double, const Measurement&, State&) const noexcept {}
 };
 
-LoopSettings settings_for(ControllerMode mode) {
-  LoopSettings s;
-  s.duration = 2.0;
-  s.sample_period = 1e-2;
-  s.mode = mode;
-  s.ida.relative_tolerance = 1e-8;
-  s.record_trajectory = true;
-  return s;
-}
+using daectl::testing::settings_for;  // 2 s at Ts = 10 ms, rtol 1e-8, recorded (tests/support/loop_settings.hpp)
 
 daectl::sim::Disturbances<2> seeded_noise() {
   daectl::sim::Disturbances<2> d;

@@ -11,6 +11,7 @@
 #include "daectl/core/bound_reference.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "tests/models/point_on_circle.hpp"
+#include "tests/support/loop_settings.hpp"
 
 namespace {
 
@@ -109,15 +110,7 @@ static_assert(daectl::SampledController<AnglePiTracking, 2, 1, 2>);
 static_assert(daectl::ContinuousController<AnglePiTracking, 2, 1, 2>);
 static_assert(daectl::ContinuousController<daectl::BoundReference<AnglePiTracking, SineAngle>, 2, 1, 2>);
 
-LoopSettings settings_for(ControllerMode mode) {
-  LoopSettings s;
-  s.duration = 2.0;
-  s.sample_period = 1e-2;
-  s.mode = mode;
-  s.ida.relative_tolerance = 1e-8;
-  s.record_trajectory = true;
-  return s;
-}
+using daectl::testing::settings_for;  // 2 s at Ts = 10 ms, rtol 1e-8, recorded (tests/support/loop_settings.hpp)
 
 const Eigen::Vector2d kQ0(0.4, 0.0);  // on the circle of radius 0.4 m
 const Eigen::Vector2d kV0(0.0, 0.0);
