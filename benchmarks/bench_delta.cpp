@@ -8,6 +8,8 @@
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
 #include "daectl/core/dense_lu.hpp"
+#include "daectl/models/delta_dynamics.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/consistent_ic.hpp"
 #include "daectl/sim/ggl_system.hpp"
@@ -29,7 +31,7 @@ struct DeltaFixture {
   DeltaFixture() {
     const Vector3d p(0.05, -0.03, -0.7);
     Vector<double, 6> s0;
-    s0 << model.inverse_kinematics(p), p;
+    s0 << daectl::models::inverse_kinematics(model, p), p;
     Vector<double, 6> v0;
     v0 << 0.3, -0.2, 0.1, 0, 0, 0;
     system.set_held_input(Vector3d(-2.5, -2.7, -2.9));
@@ -124,9 +126,9 @@ BENCHMARK(BM_DscSmcCompute);
 
 void BM_DeltaReducedDynamics(benchmark::State& state) {
   const DeltaRobotd model;
-  const Vector3d theta = model.inverse_kinematics(Vector3d(0.05, -0.03, -0.7));
+  const Vector3d theta = daectl::models::inverse_kinematics(model, Vector3d(0.05, -0.03, -0.7));
   for (auto _ : state) {
-    const auto rd = model.reduced_dynamics(theta, Vector3d(0.3, -0.2, 0.1));
+    const auto rd = daectl::models::reduced_dynamics(model, theta, Vector3d(0.3, -0.2, 0.1));
     benchmark::DoNotOptimize(rd.mass_matrix.data());
   }
 }

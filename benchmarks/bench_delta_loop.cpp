@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "daectl/controllers/backstepping.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
@@ -37,7 +38,7 @@ Run simulate(double rtol, daectl::sim::RestartPolicy policy, double h0, daectl::
   const Controller controller(model);
   const Vector3d p0 = reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005);
   Vector<double, 6> s0;
-  s0 << model.inverse_kinematics(p0), p0;
+  s0 << daectl::models::inverse_kinematics(model, p0), p0;
   daectl::sim::LoopSettings s;
   s.duration = kDuration;
   s.restart = policy;

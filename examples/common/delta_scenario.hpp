@@ -19,6 +19,7 @@
 #include "common/metrics_table.hpp"
 #include "common/program.hpp"
 #include "daectl/io/sample_schema.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/sim/metrics.hpp"
@@ -170,7 +171,7 @@ inline DeltaSetup make_delta_setup(const DeltaOptions& o) {
   const Vector3d p_start = o.start == "large" ? Vector3d(0.31, -0.01, -0.695)
                                               : Vector3d(reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005));
   Vector<double, 6> s0;
-  s0.head<3>() = nominal.inverse_kinematics(p_start);
+  s0.head<3>() = models::inverse_kinematics(nominal, p_start);
   s0.tail<3>() = p_start;
   return DeltaSetup{nominal, plant, reference, s0};
 }

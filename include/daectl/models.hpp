@@ -5,6 +5,8 @@
 /// (tests/tools/check_umbrella_headers.cmake keeps this list complete.)
 
 #include "daectl/models/cartesian_pendulum.hpp"
+#include "daectl/models/delta_dynamics.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/models/delta_robot_params.hpp"
 #include "daectl/models/planar_arm.hpp"

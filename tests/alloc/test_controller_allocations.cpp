@@ -13,6 +13,8 @@
 
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
+#include "daectl/models/delta_dynamics.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
@@ -37,7 +39,7 @@ Measurement measurement_near_reference(const DeltaRobotd& robot, const EightRefe
   Measurement y;
   y.q.head<3>() = r.position + Vector3d(0.01, -0.02, 0.015);
   y.v.head<3>() = r.velocity + Vector3d(0.1, 0.05, -0.2);
-  y.q.tail<3>() = robot.forward_kinematics(y.q.head<3>());
+  y.q.tail<3>() = daectl::models::forward_kinematics(robot, y.q.head<3>());
   return y;
 }
 
@@ -84,11 +86,11 @@ TEST(Allocations, DeltaReducedDynamicsAndJointReference) {
   const Vector3d theta = y.q.head<3>();
   const Vector3d dtheta = y.v.head<3>();
   daectl::trajectories::JointReference r;
-  DeltaRobotd::ReducedDynamics rd = robot.reduced_dynamics(theta, dtheta);  // warm-up
+  daectl::models::DeltaReducedDynamics<double> rd = daectl::models::reduced_dynamics(robot, theta, dtheta);  // warm-up
   ASSERT_EQ(ref.evaluate(0.3, r), KinematicStatus::kOk);
   {
     AllocationGuard guard;
-    rd = robot.reduced_dynamics(theta, dtheta);
+    rd = daectl::models::reduced_dynamics(robot, theta, dtheta);
     const KinematicStatus s = ref.evaluate(0.31, r);
     do_not_optimize(&rd);
     do_not_optimize(&s);

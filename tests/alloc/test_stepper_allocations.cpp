@@ -7,6 +7,7 @@
 
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
@@ -27,7 +28,7 @@ std::size_t allocations_in_loop(const Controller& controller, daectl::sim::LoopS
   const daectl::models::DeltaRobotd model;
   const Vector3d p0(0.01, -0.01, -0.695);
   Vector<double, 6> s0;
-  s0 << model.inverse_kinematics(p0), p0;
+  s0 << daectl::models::inverse_kinematics(model, p0), p0;
   daectl::testing::SampleWindowAllocationCounter window(20, 220);
   const Reference reference(model, daectl::trajectories::FigureEight{});
   (void)daectl::sim::simulate(model, controller, reference, s0, Vector<double, 6>::Zero(), disturbances, s,
@@ -58,7 +59,7 @@ TEST_F(LoopAllocations, PositiveControlSeesAnAllocationInTheObserverWindow) {
   const daectl::controllers::Backstepping c(model);
   const Vector3d p0(0.01, -0.01, -0.695);
   Vector<double, 6> s0;
-  s0 << model.inverse_kinematics(p0), p0;
+  s0 << daectl::models::inverse_kinematics(model, p0), p0;
   std::size_t start = 0, count = 0;
   (void)daectl::sim::simulate(model, c, reference, s0, Vector<double, 6>::Zero(), {},
                               settings(daectl::sim::RestartPolicy::kShiftHistory, daectl::sim::ControllerMode::kSampled),

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "daectl/models/cartesian_pendulum.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/models/planar_arm.hpp"
 #include "daectl/models/planar_surface.hpp"
@@ -58,7 +59,7 @@ struct ConformanceCase<daectl::models::DeltaRobot<double>> {
     for (const Model::Vector3& p : {Model::Vector3(0.0, 0.0, -0.7), Model::Vector3(0.12, -0.08, -0.75),
                                     Model::Vector3(-0.2, 0.15, -0.62), Model::Vector3(0.05, 0.25, -0.9)}) {
       Model::Coordinates s;
-      s << m.inverse_kinematics(p), p;
+      s << daectl::models::inverse_kinematics(m, p), p;
       out.push_back(s);
     }
     return out;

@@ -10,6 +10,7 @@
 
 #include "daectl/controllers/backstepping.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/sim/consistent_ic.hpp"
@@ -34,7 +35,7 @@ Vector<double, 6> small_offset_start(const DeltaRobotd& model, const Reference& 
   // docs/theory/delta-robot.md §16, small-transient case: P(0) = P_d(0) + (0.01, -0.01, 0.005) m.
   const Vector3d p0 = reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005);
   Vector<double, 6> s0;
-  s0 << model.inverse_kinematics(p0), p0;
+  s0 << daectl::models::inverse_kinematics(model, p0), p0;
   return s0;
 }
 
@@ -83,7 +84,7 @@ TEST(DeltaPassive, EnergyIsConservedAndConstraintsHold) {
   daectl::sim::IdaStepper<System> stepper(System(model), settings);
   const Vector3d p0(0.05, -0.03, -0.7);
   Vector<double, 6> s0;
-  s0 << model.inverse_kinematics(p0), p0;
+  s0 << daectl::models::inverse_kinematics(model, p0), p0;
   System::StateVector y, yp;
   daectl::sim::consistent_state(stepper.system(), 0.0, s0, Vector<double, 6>::Zero(), Vector<double, 0>{}, y, yp);
   daectl::sim::GglTolerances tol;

@@ -21,6 +21,8 @@
 #include "daectl/controllers/dsc_smc.hpp"
 #include "daectl/core/controller.hpp"
 #include "daectl/core/reference.hpp"
+#include "daectl/models/delta_dynamics.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
@@ -37,6 +39,9 @@ using daectl::controllers::BacksteppingGains;
 using daectl::controllers::DscSmc;
 using daectl::controllers::DscSmcGains;
 using daectl::models::DeltaRobotd;
+using DeltaReducedDynamics = daectl::models::DeltaReducedDynamics<double>;
+using daectl::models::inverse_kinematics;
+using daectl::models::reduced_dynamics;
 using daectl::trajectories::CartesianSample;
 using daectl::trajectories::Circle;
 using daectl::trajectories::DeltaJointReference;
@@ -77,7 +82,7 @@ Measurement measure(const DeltaRobotd& robot, const Vector3d& theta, const Vecto
   Measurement y;
   y.q.head<3>() = theta;
   y.v.head<3>() = dtheta;
-  const DeltaRobotd::ReducedDynamics rd = robot.reduced_dynamics(theta, dtheta);
+  const DeltaReducedDynamics rd = reduced_dynamics(robot, theta, dtheta);
   if (rd.status == KinematicStatus::kOk) {
     y.q.tail<3>() = rd.platform_position;
     y.v.tail<3>() = rd.platform_velocity;
@@ -88,7 +93,7 @@ Measurement measure(const DeltaRobotd& robot, const Vector3d& theta, const Vecto
 /// θ̈ of the reduced plant M̄ θ̈ + C̄ θ̇ + ḡ = u (§8).
 Vector3d plant_acceleration(const DeltaRobotd& plant, const Vector3d& theta, const Vector3d& dtheta,
                             const Vector3d& u) {
-  const DeltaRobotd::ReducedDynamics rd = plant.reduced_dynamics(theta, dtheta);
+  const DeltaReducedDynamics rd = reduced_dynamics(plant, theta, dtheta);
   EXPECT_EQ(rd.status, KinematicStatus::kOk);
   const Vector3d rhs = u - rd.coriolis_matrix * dtheta - rd.gravity;
   return rd.mass_matrix.ldlt().solve(rhs);
@@ -96,7 +101,7 @@ Vector3d plant_acceleration(const DeltaRobotd& plant, const Vector3d& theta, con
 
 /// Small-transient initial pose of §16: P(0) = P_d(0) + (0.01, −0.01, 0.005), at rest.
 Vector3d small_transient_theta0(const DeltaRobotd& robot, const CartesianSample& s0) {
-  return robot.inverse_kinematics(s0.position + Vector3d(0.01, -0.01, 0.005));
+  return inverse_kinematics(robot, s0.position + Vector3d(0.01, -0.01, 0.005));
 }
 
 /// max_t |θ̈_d(t)| per joint over one period of the path (for the DSC filter-lag estimate).
@@ -181,7 +186,7 @@ TEST(DeltaJointReference, PositionIsInverseKinematicsOfThePath) {
     EXPECT_EIGEN_NEAR(r.cartesian.position, s.position, 0.0, 0.0);
     EXPECT_EIGEN_NEAR(r.cartesian.velocity, s.velocity, 0.0, 0.0);
     EXPECT_EIGEN_NEAR(r.cartesian.acceleration, s.acceleration, 0.0, 0.0);
-    EXPECT_EIGEN_NEAR(r.position, robot.inverse_kinematics(s.position), 1e-14, 0.0);
+    EXPECT_EIGEN_NEAR(r.position, inverse_kinematics(robot, s.position), 1e-14, 0.0);
   }
   // The circle of Nguyen2018 starts at its start angles (docs/theory/delta-robot.md §19).
   const CircleReference cref(robot, Circle{});

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "daectl/core/constrained_model.hpp"
+#include "daectl/models/delta_dynamics.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "tests/support/eigen_testing.hpp"
 
@@ -25,6 +27,8 @@ using daectl::KinematicStatus;
 using daectl::models::DeltaRobot;
 using daectl::models::DeltaRobotd;
 using daectl::models::DeltaRobotParams;
+using ReducedDynamics = daectl::models::DeltaReducedDynamics<double>;
+using InverseDynamics = daectl::models::DeltaInverseDynamics<double>;
 using Model = DeltaRobotd;
 using V3 = Model::Vector3;
 using M3 = Model::Matrix3;
@@ -67,10 +71,10 @@ std::vector<V3> random_poses(const Model& model, int count, unsigned seed) {
     ++attempts;
     const V3 p(xy(rng), xy(rng), zd(rng));
     V3 theta;
-    if (model.try_inverse_kinematics(p, theta) != KinematicStatus::kOk) continue;
+    if (try_inverse_kinematics(model, p, theta) != KinematicStatus::kOk) continue;
     S6 s;
     s << theta, p;
-    if (model.check_singularity(s) != KinematicStatus::kOk) continue;
+    if (check_singularity(model, s) != KinematicStatus::kOk) continue;
     poses.push_back(p);
   }
   return poses;
@@ -87,7 +91,7 @@ std::vector<State> random_states(const Model& model, int count, unsigned seed) {
   std::vector<State> out;
   for (const V3& p : random_poses(model, count, seed)) {
     State st;
-    st.s << model.inverse_kinematics(p), p;
+    st.s << inverse_kinematics(model, p), p;
     S6 v0;
     v0 << n01(rng), n01(rng), n01(rng), 0.0, 0.0, 0.0;
     st.v = model.project_velocities(st.s, v0);
@@ -246,8 +250,8 @@ TEST(DeltaRobotParams, InertiaScaleScalesDynamicsOnly) {
     EXPECT_EIGEN_NEAR(heavy.constraint_jacobian(st.s), nominal.constraint_jacobian(st.s), 0.0, 0.0);
     const V3 th = st.s.head<3>();
     const V3 dth = st.v.head<3>();
-    const Model::ReducedDynamics a = nominal.reduced_dynamics(th, dth);
-    const Model::ReducedDynamics b = heavy.reduced_dynamics(th, dth);
+    const ReducedDynamics a = reduced_dynamics(nominal, th, dth);
+    const ReducedDynamics b = reduced_dynamics(heavy, th, dth);
     EXPECT_EIGEN_NEAR(b.mass_matrix, M3(1.2 * a.mass_matrix), 1e-13, 1e-12);
     EXPECT_EIGEN_NEAR(b.coriolis_matrix, M3(1.2 * a.coriolis_matrix), 1e-13, 1e-12);
     EXPECT_EIGEN_NEAR(b.gravity, V3(1.2 * a.gravity), 1e-13, 1e-12);
@@ -260,14 +264,14 @@ TEST(DeltaRobotParams, InertiaScaleScalesDynamicsOnly) {
 
 TEST(DeltaRobotKinematics, TestVectorsOfSection19) {
   const Model model;
-  const V3 th0 = model.inverse_kinematics(V3(0.0, 0.0, -0.7));
+  const V3 th0 = inverse_kinematics(model, V3(0.0, 0.0, -0.7));
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(th0(i), 0.292071, 5e-7) << "leg " << i + 1;
-  const V3 th1 = model.inverse_kinematics(V3(0.3, 0.0, -0.7));
+  const V3 th1 = inverse_kinematics(model, V3(0.3, 0.0, -0.7));
   EXPECT_NEAR(th1(0), -0.2348, 5e-5);
   EXPECT_NEAR(th1(1), 0.8105, 5e-5);
   EXPECT_NEAR(th1(2), 0.8105, 5e-5);
   // Static torque at (0, 0, -0.7).
-  const Model::InverseDynamics id = model.inverse_dynamics(V3(0.0, 0.0, -0.7), V3::Zero(), V3::Zero());
+  const InverseDynamics id = inverse_dynamics(model, V3(0.0, 0.0, -0.7), V3::Zero(), V3::Zero());
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(id.torque(i), -2.7428, 5e-5) << "motor " << i + 1;
 }
 
@@ -277,16 +281,16 @@ TEST(DeltaRobotKinematics, InverseThenForwardRoundTrip) {
   ASSERT_GE(poses.size(), 400u);
   double worst = 0.0;
   for (const V3& p : poses) {
-    const V3 theta = model.inverse_kinematics(p);
+    const V3 theta = inverse_kinematics(model, p);
     S6 s;
     s << theta, p;
     EXPECT_LT(model.constraints(s).cwiseAbs().maxCoeff(), 1e-13);
     V3 p2;
-    ASSERT_EQ(model.try_forward_kinematics(theta, p2), KinematicStatus::kOk) << p.transpose();
+    ASSERT_EQ(try_forward_kinematics(model, theta, p2), KinematicStatus::kOk) << p.transpose();
     worst = std::max(worst, (p2 - p).norm());
     EXPECT_LT((p2 - p).norm(), 1e-12) << "pose " << p.transpose();
     // The reverse direction: IK(FK(theta)) = theta (wrapped to (-pi, pi]).
-    const V3 theta2 = model.inverse_kinematics(p2);
+    const V3 theta2 = inverse_kinematics(model, p2);
     EXPECT_EIGEN_NEAR(theta2, theta, 1e-10, 0.0);
   }
   RecordProperty("worst_round_trip_error_m", sci(worst));
@@ -295,7 +299,7 @@ TEST(DeltaRobotKinematics, InverseThenForwardRoundTrip) {
 TEST(DeltaRobotKinematics, ElbowOutBranchAndPlatformBelowSphereCentres) {
   const Model model;
   for (const V3& p : random_poses(model, 100, 3)) {
-    const V3 theta = model.inverse_kinematics(p);
+    const V3 theta = inverse_kinematics(model, p);
     for (int i = 0; i < 3; ++i) {
       // +acos branch: Phi_a,ii = sqrt(A^2 + B^2) sin(acos(.)) >= 0.
       S6 s;
@@ -303,7 +307,29 @@ TEST(DeltaRobotKinematics, ElbowOutBranchAndPlatformBelowSphereCentres) {
       EXPECT_GT(model.actuated_constraint_jacobian(s)(i, i), 0.0);
       EXPECT_GT(theta(i), -kPi);
       EXPECT_LE(theta(i), kPi);
-      EXPECT_LT(p.z(), model.sphere_centre(i, theta(i)).z());
+      EXPECT_LT(p.z(), sphere_centre(model, i, theta(i)).z());
+    }
+  }
+}
+
+TEST(DeltaRobotKinematics, ElbowAndSphereCentreGeometry) {
+  // §1: the elbow B_i is L1 from the motor axis A_i = R (c_i, s_i, 0) and the sphere centre is the
+  // elbow shifted by the platform offset, C_i = B_i - r (c_i, s_i, 0); the forearm has length L2.
+  const Model model;
+  const auto& prm = model.params();
+  for (int i = 0; i < 3; ++i) {
+    const double alpha = prm.leg_azimuths[static_cast<std::size_t>(i)];
+    EXPECT_EQ(model.leg_azimuth_cosines()(i), std::cos(alpha));
+    EXPECT_EQ(model.leg_azimuth_sines()(i), std::sin(alpha));
+  }
+  for (const V3& p : random_poses(model, 50, 5)) {
+    const V3 theta = inverse_kinematics(model, p);
+    for (int i = 0; i < 3; ++i) {
+      const V3 radial(model.leg_azimuth_cosines()(i), model.leg_azimuth_sines()(i), 0.0);
+      const V3 b = elbow_position(model, i, theta(i));
+      EXPECT_NEAR((b - prm.base_radius * radial).norm(), prm.upper_arm_length, 1e-14);
+      EXPECT_EIGEN_NEAR(sphere_centre(model, i, theta(i)), V3(b - prm.platform_radius * radial), 1e-14, 0.0);
+      EXPECT_NEAR((p - sphere_centre(model, i, theta(i))).norm(), prm.forearm_length, 1e-12);
     }
   }
 }
@@ -311,10 +337,10 @@ TEST(DeltaRobotKinematics, ElbowOutBranchAndPlatformBelowSphereCentres) {
 TEST(DeltaRobotKinematics, UnreachablePoseGivesClearError) {
   const Model model;
   V3 theta;
-  EXPECT_EQ(model.try_inverse_kinematics(V3(0.0, 0.0, -1.5), theta), KinematicStatus::kUnreachable);
-  EXPECT_EQ(model.try_inverse_kinematics(V3(0.0, 0.0, 0.0), theta), KinematicStatus::kUnreachable);
+  EXPECT_EQ(try_inverse_kinematics(model, V3(0.0, 0.0, -1.5), theta), KinematicStatus::kUnreachable);
+  EXPECT_EQ(try_inverse_kinematics(model, V3(0.0, 0.0, 0.0), theta), KinematicStatus::kUnreachable);
   try {
-    (void)model.inverse_kinematics(V3(0.0, 0.0, -1.5));
+    (void)inverse_kinematics(model, V3(0.0, 0.0, -1.5));
     FAIL() << "no exception";
   } catch (const std::domain_error& e) {
     const std::string msg = e.what();
@@ -326,18 +352,18 @@ TEST(DeltaRobotKinematics, UnreachablePoseGivesClearError) {
   // circle is 1.165 m > L1 + L2 away); the message must name leg 2.
   const V3 far_leg2(0.9 * std::cos(-kPi / 3.0), 0.9 * std::sin(-kPi / 3.0), -0.3);
   V3 th;
-  EXPECT_EQ(model.try_inverse_kinematics(far_leg2, th), KinematicStatus::kUnreachable);
+  EXPECT_EQ(try_inverse_kinematics(model, far_leg2, th), KinematicStatus::kUnreachable);
   EXPECT_TRUE(std::isfinite(th(0)) && std::isnan(th(1)) && std::isfinite(th(2))) << th.transpose();
   try {
-    (void)model.inverse_kinematics(far_leg2);
+    (void)inverse_kinematics(model, far_leg2);
     FAIL() << "no exception";
   } catch (const std::domain_error& e) {
     EXPECT_TRUE(contains(e.what(), "leg 2: unreachable")) << e.what();
   }
-  EXPECT_EQ(model.try_inverse_kinematics(V3(std::nan(""), 0.0, -0.7), theta), KinematicStatus::kNotFinite);
-  EXPECT_THROW((void)model.inverse_dynamics(V3(0.0, 0.0, -1.5), V3::Zero(), V3::Zero()), std::domain_error);
-  Model::InverseDynamics id;
-  EXPECT_EQ(model.try_inverse_dynamics(V3(0.0, 0.0, -1.5), V3::Zero(), V3::Zero(), id), KinematicStatus::kUnreachable);
+  EXPECT_EQ(try_inverse_kinematics(model, V3(std::nan(""), 0.0, -0.7), theta), KinematicStatus::kNotFinite);
+  EXPECT_THROW((void)inverse_dynamics(model, V3(0.0, 0.0, -1.5), V3::Zero(), V3::Zero()), std::domain_error);
+  InverseDynamics id;
+  EXPECT_EQ(try_inverse_dynamics(model, V3(0.0, 0.0, -1.5), V3::Zero(), V3::Zero(), id), KinematicStatus::kUnreachable);
 }
 
 TEST(DeltaRobotKinematics, SerialSingularityIsReported) {
@@ -351,11 +377,11 @@ TEST(DeltaRobotKinematics, SerialSingularityIsReported) {
   const V3 dir(std::cos(th), 0.0, -std::sin(th));
   auto pose = [&](double delta) { return V3(V3(rho, 0.0, 0.0) + (l1 - l2 - delta) * dir); };
   V3 theta;
-  ASSERT_EQ(model.try_inverse_kinematics(pose(1e-3), theta), KinematicStatus::kOk);
-  EXPECT_EQ(model.try_inverse_kinematics(pose(1e-14), theta), KinematicStatus::kSerialSingular);
+  ASSERT_EQ(try_inverse_kinematics(model, pose(1e-3), theta), KinematicStatus::kOk);
+  EXPECT_EQ(try_inverse_kinematics(model, pose(1e-14), theta), KinematicStatus::kSerialSingular);
   EXPECT_NEAR(theta(0), th, 1e-5);
   try {
-    (void)model.inverse_kinematics(pose(1e-14));
+    (void)inverse_kinematics(model, pose(1e-14));
     FAIL() << "no exception";
   } catch (const std::domain_error& e) {
     const std::string msg = e.what();
@@ -365,11 +391,11 @@ TEST(DeltaRobotKinematics, SerialSingularityIsReported) {
   }
   S6 s;
   s << theta, pose(1e-14);
-  EXPECT_EQ(model.check_singularity(s), KinematicStatus::kSerialSingular);
-  Model::InverseDynamics id;
-  EXPECT_EQ(model.try_inverse_dynamics(pose(1e-14), V3::Zero(), V3::Zero(), id), KinematicStatus::kSerialSingular);
+  EXPECT_EQ(check_singularity(model, s), KinematicStatus::kSerialSingular);
+  InverseDynamics id;
+  EXPECT_EQ(try_inverse_dynamics(model, pose(1e-14), V3::Zero(), V3::Zero(), id), KinematicStatus::kSerialSingular);
   try {
-    (void)model.inverse_dynamics(pose(1e-14), V3::Zero(), V3::Zero());
+    (void)inverse_dynamics(model, pose(1e-14), V3::Zero(), V3::Zero());
     FAIL() << "no exception";
   } catch (const std::domain_error& e) {
     EXPECT_TRUE(contains(e.what(), "serial")) << e.what();
@@ -385,12 +411,12 @@ TEST(DeltaRobotKinematics, ParallelSingularityIsReported) {
   const double th_star = std::acos((prm.forearm_length - prm.radius_offset()) / prm.upper_arm_length);
   double lo = th_star - 0.01, hi = th_star + 0.01;
   V3 p;
-  ASSERT_EQ(model.try_forward_kinematics(V3::Constant(lo), p), KinematicStatus::kUnreachable);
-  ASSERT_EQ(model.try_forward_kinematics(V3::Constant(hi), p), KinematicStatus::kOk);
+  ASSERT_EQ(try_forward_kinematics(model, V3::Constant(lo), p), KinematicStatus::kUnreachable);
+  ASSERT_EQ(try_forward_kinematics(model, V3::Constant(hi), p), KinematicStatus::kOk);
   double singular = std::nan("");
   for (int it = 0; it < 200 && std::isnan(singular); ++it) {
     const double mid = 0.5 * (lo + hi);
-    const KinematicStatus st = model.try_forward_kinematics(V3::Constant(mid), p);
+    const KinematicStatus st = try_forward_kinematics(model, V3::Constant(mid), p);
     if (st == KinematicStatus::kParallelSingular) {
       singular = mid;
     } else if (st == KinematicStatus::kOk) {
@@ -403,17 +429,17 @@ TEST(DeltaRobotKinematics, ParallelSingularityIsReported) {
   ASSERT_FALSE(std::isnan(singular)) << "no parallel singularity found between unreachable and ok";
   EXPECT_NEAR(singular, th_star, 1e-9);
   const V3 theta = V3::Constant(singular);
-  ASSERT_EQ(model.try_forward_kinematics(theta, p), KinematicStatus::kParallelSingular);
+  ASSERT_EQ(try_forward_kinematics(model, theta, p), KinematicStatus::kParallelSingular);
   EXPECT_NEAR(p.z(), -prm.upper_arm_length * std::sin(singular), 1e-6);  // forearms horizontal
   S6 s;
   s << theta, p;
-  EXPECT_LT(model.parallel_singularity_measure(s), prm.singularity_tolerance);
-  EXPECT_EQ(model.check_singularity(s), KinematicStatus::kParallelSingular);
-  EXPECT_EQ(model.reduced_dynamics(theta, V3::Zero()).status, KinematicStatus::kParallelSingular);
+  EXPECT_LT(parallel_singularity_measure(model, s), prm.singularity_tolerance);
+  EXPECT_EQ(check_singularity(model, s), KinematicStatus::kParallelSingular);
+  EXPECT_EQ(reduced_dynamics(model, theta, V3::Zero()).status, KinematicStatus::kParallelSingular);
   for (auto call : {0, 1}) {
     try {
       if (call == 0) {
-        (void)model.forward_kinematics(theta);
+        (void)forward_kinematics(model, theta);
       } else {
         (void)model.project_positions(s);
       }
@@ -427,17 +453,17 @@ TEST(DeltaRobotKinematics, ParallelSingularityIsReported) {
   EXPECT_THROW((void)model.project_velocities(s, S6::Ones()), std::domain_error);
   // No assembly at all.
   try {
-    (void)model.forward_kinematics(V3::Zero());
+    (void)forward_kinematics(model, V3::Zero());
     FAIL() << "no exception";
   } catch (const std::domain_error& e) {
     const std::string msg = e.what();
     EXPECT_TRUE(contains(msg, "DeltaRobot::forward_kinematics: theta = (0, 0, 0) rad: unreachable")) << msg;
   }
-  const Model::ReducedDynamics rd = model.reduced_dynamics(V3::Zero(), V3::Zero());
+  const ReducedDynamics rd = reduced_dynamics(model, V3::Zero(), V3::Zero());
   EXPECT_EQ(rd.status, KinematicStatus::kUnreachable);
   EXPECT_TRUE(std::isnan(rd.mass_matrix(0, 0)));
   V3 q;
-  EXPECT_EQ(Model().try_forward_kinematics(V3(0.1, std::nan(""), 0.2), q), KinematicStatus::kNotFinite);
+  EXPECT_EQ(try_forward_kinematics(Model(), V3(0.1, std::nan(""), 0.2), q), KinematicStatus::kNotFinite);
 }
 
 TEST(DeltaRobotKinematics, ProjectionsKeepTheActuatedCoordinates) {
@@ -543,7 +569,7 @@ TEST(DeltaRobotConstraints, CastPreservesProjectionAndEnergies) {
 TEST(DeltaRobotReduced, NullSpaceAndVelocity) {
   const Model model;
   for (const State& st : random_states(model, 50, 13)) {
-    const Model::ReducedDynamics rd = model.reduced_dynamics(st.s.head<3>(), st.v.head<3>());
+    const ReducedDynamics rd = reduced_dynamics(model, st.s.head<3>(), st.v.head<3>());
     ASSERT_EQ(rd.status, KinematicStatus::kOk);
     EXPECT_EIGEN_NEAR(rd.platform_position, V3(st.s.tail<3>()), 1e-12, 0.0);
     EXPECT_EIGEN_NEAR(rd.platform_velocity, V3(st.v.tail<3>()), 1e-12, 1e-12);
@@ -561,7 +587,7 @@ TEST(DeltaRobotReduced, NullSpaceAndVelocity) {
 TEST(DeltaRobotReduced, MassMatrixSymmetricPositiveDefinite) {
   const Model model;
   for (const State& st : random_states(model, 100, 14)) {
-    const M3 mb = model.reduced_dynamics(st.s.head<3>(), st.v.head<3>()).mass_matrix;
+    const M3 mb = reduced_dynamics(model, st.s.head<3>(), st.v.head<3>()).mass_matrix;
     EXPECT_EIGEN_NEAR(mb, M3(mb.transpose()), 1e-15, 1e-14);
     // Sylvester: all leading principal minors positive, and >= J_a (Mbar - J_a I = m_E J^T J >= 0).
     EXPECT_GT(mb(0, 0), 0.0);
@@ -579,16 +605,16 @@ TEST(DeltaRobotReduced, MbarDotMinusTwoCbarIsSkewSymmetric) {
   for (const State& st : random_states(model, 50, 15)) {
     const V3 th = st.s.head<3>();
     const V3 dth = st.v.head<3>();
-    const Model::ReducedDynamics rd = model.reduced_dynamics(th, dth);
-    const M3 mdot =
-        (model.reduced_dynamics(V3(th + h * dth), dth).mass_matrix - model.reduced_dynamics(V3(th - h * dth), dth).mass_matrix) /
-        (2.0 * h);
+    const ReducedDynamics rd = reduced_dynamics(model, th, dth);
+    const M3 mdot = (reduced_dynamics(model, V3(th + h * dth), dth).mass_matrix -
+                     reduced_dynamics(model, V3(th - h * dth), dth).mass_matrix) /
+                    (2.0 * h);
     const M3 n = mdot - 2.0 * rd.coriolis_matrix;
     const double scale = std::max(1.0, rd.coriolis_matrix.cwiseAbs().maxCoeff());
     EXPECT_LT((n + n.transpose()).cwiseAbs().maxCoeff(), 1e-7 * scale) << "N =\n" << n;
     // Cbar dtheta = m_E J^T (dJ/dt dtheta), with dJ/dt by finite differences.
-    const M3 jdot = (model.reduced_dynamics(V3(th + h * dth), dth).jacobian -
-                     model.reduced_dynamics(V3(th - h * dth), dth).jacobian) /
+    const M3 jdot = (reduced_dynamics(model, V3(th + h * dth), dth).jacobian -
+                     reduced_dynamics(model, V3(th - h * dth), dth).jacobian) /
                     (2.0 * h);
     EXPECT_EIGEN_NEAR(V3(rd.coriolis_matrix * dth),
                       V3(model.params().moving_platform_mass() * rd.jacobian.transpose() * jdot * dth), 1e-7, 1e-6);
@@ -609,7 +635,7 @@ TEST(DeltaRobotReduced, GravityIsGradientOfReducedPotential) {
       const S6 sm = model.project_positions((S6() << tm, V3::Zero()).finished());
       grad(k) = (model.potential_energy(sp) - model.potential_energy(sm)) / (2.0 * h);
     }
-    EXPECT_EIGEN_NEAR(model.reduced_dynamics(th, V3::Zero()).gravity, grad, 1e-7, 1e-7);
+    EXPECT_EIGEN_NEAR(reduced_dynamics(model, th, V3::Zero()).gravity, grad, 1e-7, 1e-7);
   }
 }
 
@@ -628,7 +654,7 @@ TEST(DeltaRobotReduced, ForwardDynamicsOfKktEqualsReducedModel) {
     Eigen::Matrix<double, 9, 1> rhs;
     rhs << model.input_matrix(st.s) * u - model.bias_forces(st.s, st.v), -model.constraint_bias(st.s, st.v);
     const Eigen::Matrix<double, 9, 1> sol = kkt.partialPivLu().solve(rhs);
-    const Model::ReducedDynamics rd = model.reduced_dynamics(st.s.head<3>(), st.v.head<3>());
+    const ReducedDynamics rd = reduced_dynamics(model, st.s.head<3>(), st.v.head<3>());
     const V3 ddth = rd.mass_matrix.partialPivLu().solve(V3(u - rd.coriolis_matrix * st.v.head<3>() - rd.gravity));
     EXPECT_EIGEN_NEAR(V3(sol.head<3>()), ddth, 1e-9, 1e-9);
   }
@@ -648,9 +674,9 @@ TEST(DeltaRobotInverseDynamics, TorqueEqualsReducedModelAndKktHolds) {
     for (const V3& p : random_poses(model, 50, 18)) {
       const V3 dp(n01(rng), n01(rng), n01(rng));
       const V3 ddp(5.0 * n01(rng), 5.0 * n01(rng), 5.0 * n01(rng));
-      Model::InverseDynamics id;
-      ASSERT_EQ(model.try_inverse_dynamics(p, dp, ddp, id), KinematicStatus::kOk);
-      const Model::ReducedDynamics rd = model.reduced_dynamics(id.theta, id.dtheta);
+      InverseDynamics id;
+      ASSERT_EQ(try_inverse_dynamics(model, p, dp, ddp, id), KinematicStatus::kOk);
+      const ReducedDynamics rd = reduced_dynamics(model, id.theta, id.dtheta);
       ASSERT_EQ(rd.status, KinematicStatus::kOk);
       const V3 tau_reduced = rd.mass_matrix * id.ddtheta + rd.coriolis_matrix * id.dtheta + rd.gravity;
       const double tol = 1e-10 * std::max(1.0, id.torque.cwiseAbs().maxCoeff());
@@ -675,12 +701,12 @@ TEST(DeltaRobotInverseDynamics, TorqueEqualsReducedModelAndKktHolds) {
 TEST(DeltaRobotInverseDynamics, ScaledMultipliersAreRodForces) {
   const Model model;  // scale_constraints = true
   const V3 p(0.05, -0.1, -0.75);
-  const Model::InverseDynamics id = model.inverse_dynamics(p, V3::Zero(), V3::Zero());
+  const InverseDynamics id = inverse_dynamics(model, p, V3::Zero(), V3::Zero());
   S6 s;
   s << id.theta, p;
   V3 force = V3::Zero();
   for (int i = 0; i < 3; ++i) {
-    const V3 u_hat = (p - model.sphere_centre(i, id.theta(i))) / model.params().forearm_length;
+    const V3 u_hat = (p - sphere_centre(model, i, id.theta(i))) / model.params().forearm_length;
     force += id.multipliers(i) * u_hat;
     EXPECT_LT(id.multipliers(i), 0.0) << "hanging platform: rod " << i + 1 << " in tension";
   }
@@ -688,7 +714,7 @@ TEST(DeltaRobotInverseDynamics, ScaledMultipliersAreRodForces) {
   EXPECT_EIGEN_NEAR(force, V3(0.0, 0.0, model.params().moving_platform_mass() * 9.81), 1e-12, 1e-12);
   DeltaRobotParams<double> prm;
   prm.scale_constraints = false;
-  const Model::InverseDynamics raw = Model(prm).inverse_dynamics(p, V3::Zero(), V3::Zero());
+  const InverseDynamics raw = inverse_dynamics(Model(prm), p, V3::Zero(), V3::Zero());
   EXPECT_EIGEN_NEAR(id.multipliers, V3(2.0 * 0.8 * raw.multipliers), 1e-12, 1e-12);
   EXPECT_EIGEN_NEAR(id.torque, raw.torque, 1e-13, 1e-13);
 }
@@ -699,14 +725,14 @@ TEST(DeltaRobotInverseDynamics, FigureEightTorqueRange) {
   for (int k = 0; k <= 4000; ++k) {
     const double t = 2.0 * k / 4000.0;
     const Reference r = figure_eight(t);
-    Model::InverseDynamics id;
-    ASSERT_EQ(model.try_inverse_dynamics(r.p, r.dp, r.ddp, id), KinematicStatus::kOk) << "t = " << t;
+    InverseDynamics id;
+    ASSERT_EQ(try_inverse_dynamics(model, r.p, r.dp, r.ddp, id), KinematicStatus::kOk) << "t = " << t;
     umin = std::min(umin, id.torque.minCoeff());
     umax = std::max(umax, id.torque.maxCoeff());
     S6 s;
     s << id.theta, r.p;
-    min_serial = std::min(min_serial, model.serial_singularity_measures(s).minCoeff());
-    min_parallel = std::min(min_parallel, model.parallel_singularity_measure(s));
+    min_serial = std::min(min_serial, serial_singularity_measures(model, s).minCoeff());
+    min_parallel = std::min(min_parallel, parallel_singularity_measure(model, s));
   }
   // §15: within -3.97 ... -1.63 N m, no motor changes sign (to the printed digits).
   EXPECT_GE(umin, -3.975);
@@ -729,7 +755,7 @@ TEST(DeltaRobotInverseDynamics, EnergyBalanceAlongFigureEight) {
   const Model model;
   auto energy = [&](double t) {
     const Reference r = figure_eight(t);
-    const Model::InverseDynamics id = model.inverse_dynamics(r.p, r.dp, r.ddp);
+    const InverseDynamics id = inverse_dynamics(model, r.p, r.dp, r.ddp);
     S6 s, v;
     s << id.theta, r.p;
     v << id.dtheta, r.dp;
@@ -739,7 +765,7 @@ TEST(DeltaRobotInverseDynamics, EnergyBalanceAlongFigureEight) {
   for (int k = 0; k < 40; ++k) {
     const double t = 0.05 * k + 0.013;
     const Reference r = figure_eight(t);
-    const Model::InverseDynamics id = model.inverse_dynamics(r.p, r.dp, r.ddp);
+    const InverseDynamics id = inverse_dynamics(model, r.p, r.dp, r.ddp);
     const double power = id.dtheta.dot(id.torque);
     const double de = (energy(t + h) - energy(t - h)) / (2.0 * h);
     EXPECT_NEAR(de, power, 1e-7 * std::max(1.0, std::abs(power))) << "t = " << t;

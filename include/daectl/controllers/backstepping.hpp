@@ -64,6 +64,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/core/validation.hpp"
+#include "daectl/models/delta_dynamics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
 
@@ -136,7 +137,7 @@ class Backstepping {
     out.lyapunov = 0.5 * (out.z1.squaredNorm() + out.z2.squaredNorm());
     out.lyapunov_rate = -out.z1.dot(gains_.c1.cwiseProduct(out.z1)) - out.z2.dot(gains_.c2.cwiseProduct(out.z2));
 
-    const typename models::DeltaRobotd::ReducedDynamics rd = model_.reduced_dynamics(theta, dtheta);
+    const models::DeltaReducedDynamics<double> rd = models::reduced_dynamics(model_, theta, dtheta);
     if (rd.status != KinematicStatus::kOk) {
       out.status = detail::to_reduced_status(rd.status);
       return out;

@@ -75,6 +75,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/core/validation.hpp"
+#include "daectl/models/delta_dynamics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
 
@@ -182,7 +183,7 @@ class DscSmc {
                    (2.0 * gains_.epsilon);
     }
 
-    const typename models::DeltaRobotd::ReducedDynamics rd = model_.reduced_dynamics(theta, dtheta);
+    const models::DeltaReducedDynamics<double> rd = models::reduced_dynamics(model_, theta, dtheta);
     if (rd.status != KinematicStatus::kOk) {
       out.status = detail::to_reduced_status(rd.status);
       return out;

@@ -11,6 +11,15 @@
 /// §8 (reduced model), §9 (multipliers and inverse dynamics). Implementation notes and the
 /// singularity thresholds: docs/delta-robot-model.md.
 ///
+/// This header is the model: the class with the DAE interface (daectl::ConstrainedModel) and the
+/// unscaled constraint blocks it is built from. The rest of the Delta robot lives beside it:
+/// - daectl/models/delta_robot_params.hpp: `DeltaRobotParams` (validation, derived constants);
+/// - daectl/models/delta_kinematics.hpp: `inverse_kinematics`, `forward_kinematics` (and their
+///   `try_` forms), `sphere_centre`, `elbow_position`, the singularity measures and
+///   `check_singularity`, as free functions over `const DeltaRobot&`;
+/// - daectl/models/delta_dynamics.hpp: `reduced_dynamics`, `try_inverse_dynamics`,
+///   `inverse_dynamics` and their result types.
+///
 /// ## Geometry (§1, (1)–(2))
 /// z points up, gravity is -g e_z. Leg i (i = 1, 2, 3) has azimuth alpha_i, c_i = cos alpha_i,
 /// s_i = sin alpha_i, rho = R - r. theta_i > 0 means the upper arm points down. Sphere centre
@@ -92,12 +101,13 @@
 #include "daectl/core/types.hpp"
 #include "daectl/core/validation.hpp"
 #include "daectl/models/delta_robot_params.hpp"
+#include "daectl/models/detail/delta_kinematics_impl.hpp"
 
 namespace daectl::models {
 
 /// 3-RUS Delta robot, lumped-mass model (docs/theory/delta-robot.md). A constant value; all members are
-/// const and pure; the model interface, `reduced_dynamics` and the `try_*` functions use
-/// fixed-size Eigen types only and never allocate.
+/// const and pure; the model interface uses fixed-size Eigen types only and never allocates (so do
+/// `reduced_dynamics` and the `try_*` functions of delta_kinematics.hpp and delta_dynamics.hpp).
 ///
 /// The template parameter is named ScalarT (not Scalar) because the model must export the
 /// member type `Scalar` (daectl::ConstrainedModel).
@@ -128,6 +138,13 @@ class DeltaRobot {
   }
 
   const Params& params() const noexcept { return params_; }
+
+  /// c_i = cos alpha_i, the leg azimuth cosines (computed once from params().leg_azimuths at
+  /// construction). The Delta kinematics and dynamics (delta_kinematics.hpp, delta_dynamics.hpp)
+  /// read them here so that they use the very values of the model's constraints.
+  const Vector3& leg_azimuth_cosines() const noexcept { return c_; }
+  /// s_i = sin alpha_i, the leg azimuth sines (see leg_azimuth_cosines).
+  const Vector3& leg_azimuth_sines() const noexcept { return s_; }
 
   /// Row factor of the model-interface constraints: 1/(2 L2) with scale_constraints, else 1.
   Scalar constraint_scale() const { return params_.scale_constraints ? Scalar(0.5 / params_.forearm_length) : Scalar(1.0); }
@@ -170,7 +187,7 @@ class DeltaRobot {
     const Vector3 p = s.template tail<3>();
     Vector3 f;
     for (int i = 0; i < 3; ++i) {
-      const Vector3 d = p - sphere_centre(i, s(i));
+      const Vector3 d = p - detail::delta_sphere_centre(*this, i, s(i));
       f(i) = params_.forearm_length * params_.forearm_length - d.squaredNorm();
     }
     return constraint_scale() * f;
@@ -214,8 +231,10 @@ class DeltaRobot {
     const Vector3 theta = s.template head<3>();
     Vector3 p;
     double info = 0.0;
-    const KinematicStatus st = fk_impl(theta, p, info);
-    if (st != KinematicStatus::kOk) throw_fk_error("DeltaRobot::project_positions", theta, st, info);
+    const KinematicStatus st = detail::delta_fk(*this, theta, p, info);
+    if (st != KinematicStatus::kOk) {
+      detail::throw_delta_fk_error(*this, "DeltaRobot::project_positions", theta, st, info);
+    }
     Coordinates out;
     out << theta, p;
     return out;
@@ -225,7 +244,7 @@ class DeltaRobot {
   /// Throws std::domain_error at a parallel singularity.
   Coordinates project_velocities(const Coordinates& s, const Coordinates& v) const {
     const Matrix3 phi_p = platform_constraint_jacobian(s);
-    const double measure = parallel_measure_from(s, phi_p);
+    const double measure = detail::delta_parallel_measure(*this, s, phi_p);
     if (!(measure >= params_.singularity_tolerance)) {
       throw std::domain_error("DeltaRobot::project_velocities: s = " + daectl::format_vector(s) + ": " +
                               std::string(to_string(KinematicStatus::kParallelSingular)) +
@@ -233,7 +252,7 @@ class DeltaRobot {
                               daectl::format_number(params_.singularity_tolerance) + ")");
     }
     Scalar det;
-    const Matrix3 inv = inverse3(phi_p, det);
+    const Matrix3 inv = detail::inverse3(phi_p, det);
     const Matrix3 j = -inv * actuated_constraint_jacobian(s);
     Coordinates out;
     out << v.template head<3>(), j * v.template head<3>();
@@ -268,7 +287,7 @@ class DeltaRobot {
   Matrix3 platform_constraint_jacobian(const Coordinates& s) const {
     const Vector3 p = s.template tail<3>();
     Matrix3 m;
-    for (int i = 0; i < 3; ++i) m.row(i) = (-2.0 * (p - sphere_centre(i, s(i)))).transpose();
+    for (int i = 0; i < 3; ++i) m.row(i) = (-2.0 * (p - detail::delta_sphere_centre(*this, i, s(i)))).transpose();
     return m;
   }
 
@@ -325,208 +344,6 @@ class DeltaRobot {
     return h;
   }
 
-  /// Sphere centre C_i(theta_i) = (a_i c_i, a_i s_i, -L1 sin theta_i), a_i = rho + L1 cos theta_i (§1).
-  Vector3 sphere_centre(int i, const Scalar& theta_i) const {
-    using std::cos;
-    using std::sin;
-    const Scalar a = params_.radius_offset() + params_.upper_arm_length * cos(theta_i);
-    return Vector3(a * c_(i), a * s_(i), -params_.upper_arm_length * sin(theta_i));
-  }
-
-  /// Elbow B_i(theta_i) = ((R + L1 cos theta_i) c_i, (R + L1 cos theta_i) s_i, -L1 sin theta_i) (§1).
-  Vector3 elbow_position(int i, const Scalar& theta_i) const {
-    using std::cos;
-    using std::sin;
-    const Scalar a = params_.base_radius + params_.upper_arm_length * cos(theta_i);
-    return Vector3(a * c_(i), a * s_(i), -params_.upper_arm_length * sin(theta_i));
-  }
-
-  // ------------------------------------------------------------------------------------------
-  // Singularity measures (§6), dimensionless in [0, 1]; see the file comment.
-  // ------------------------------------------------------------------------------------------
-
-  /// sigma_s,i = |Phi_a,ii| / (2 L1 |P - C_i|) per leg (0 = serial singular).
-  Eigen::Matrix<double, 3, 1> serial_singularity_measures(const Coordinates& s) const {
-    const Matrix3 phi_a = actuated_constraint_jacobian(s);
-    const Vector3 p = s.template tail<3>();
-    Eigen::Matrix<double, 3, 1> m;
-    for (int i = 0; i < 3; ++i) {
-      const double len = daectl::scalar_value((p - sphere_centre(i, s(i))).norm());
-      const double denom = 2.0 * daectl::scalar_value(params_.upper_arm_length) * len;
-      m(i) = denom > 0.0 ? std::abs(daectl::scalar_value(phi_a(i, i))) / denom : 0.0;
-    }
-    return m;
-  }
-
-  /// sigma_p = |det Phi_p| / (8 prod_i |P - C_i|) (0 = parallel singular).
-  double parallel_singularity_measure(const Coordinates& s) const {
-    return parallel_measure_from(s, platform_constraint_jacobian(s));
-  }
-
-  /// kOk, kSerialSingular or kParallelSingular (serial checked first), kNotFinite for NaN input.
-  KinematicStatus check_singularity(const Coordinates& s) const noexcept {
-    for (int k = 0; k < 6; ++k) {
-      if (!daectl::is_finite(s(k))) return KinematicStatus::kNotFinite;
-    }
-    if (serial_singularity_measures(s).minCoeff() < params_.singularity_tolerance) {
-      return KinematicStatus::kSerialSingular;
-    }
-    if (!(parallel_singularity_measure(s) >= params_.singularity_tolerance)) return KinematicStatus::kParallelSingular;
-    return KinematicStatus::kOk;
-  }
-
-  // ------------------------------------------------------------------------------------------
-  // Closed-form kinematics (§7)
-  // ------------------------------------------------------------------------------------------
-
-  /// IK leg by leg, theta_i = atan2(B_i, A_i) + acos(-C_i / sqrt(A_i^2 + B_i^2)) wrapped to (-pi, pi].
-  /// Returns kUnreachable (A^2 + B^2 < C^2), kSerialSingular (serial measure < tolerance; theta is
-  /// still written), kNotFinite, or kOk. Checks no parallel singularity (see try_inverse_dynamics).
-  KinematicStatus try_inverse_kinematics(const Vector3& p, Vector3& theta) const noexcept {
-    KinematicStatus worst = KinematicStatus::kOk;
-    for (int i = 0; i < 3; ++i) {
-      double info = 0.0;
-      const KinematicStatus st = ik_leg(i, p, theta(i), info);
-      if (st != KinematicStatus::kOk && worst == KinematicStatus::kOk) worst = st;
-    }
-    return worst;
-  }
-
-  /// Throwing IK: std::domain_error naming the pose, the leg and the reason.
-  Vector3 inverse_kinematics(const Vector3& p) const {
-    Vector3 theta;
-    for (int i = 0; i < 3; ++i) {
-      double info = 0.0;
-      const KinematicStatus st = ik_leg(i, p, theta(i), info);
-      if (st != KinematicStatus::kOk) throw_ik_error("DeltaRobot::inverse_kinematics", p, i, st, info);
-    }
-    return theta;
-  }
-
-  /// FK by sphere intersection (§7.2), the root with the smaller z. Returns kUnreachable
-  /// (no assembly), kParallelSingular (parallel measure < tolerance or collinear sphere centres;
-  /// p is still written with the best estimate), kNotFinite, or kOk.
-  KinematicStatus try_forward_kinematics(const Vector3& theta, Vector3& p) const noexcept {
-    double info = 0.0;
-    return fk_impl(theta, p, info);
-  }
-
-  /// Throwing FK: std::domain_error naming theta and the reason.
-  Vector3 forward_kinematics(const Vector3& theta) const {
-    Vector3 p;
-    double info = 0.0;
-    const KinematicStatus st = fk_impl(theta, p, info);
-    if (st != KinematicStatus::kOk) throw_fk_error("DeltaRobot::forward_kinematics", theta, st, info);
-    return p;
-  }
-
-  // ------------------------------------------------------------------------------------------
-  // Reduced model (§8) and inverse dynamics (§9)
-  // ------------------------------------------------------------------------------------------
-
-  struct ReducedDynamics {
-    KinematicStatus status = KinematicStatus::kOk;  ///< kOk, kUnreachable, kParallelSingular or kNotFinite
-    Vector3 platform_position;                      ///< P = FK(theta) [m]
-    Vector3 platform_velocity;                      ///< dP = J dtheta [m/s]
-    Matrix3 jacobian;                               ///< J = -Phi_p^-1 Phi_a [m/rad]
-    Matrix3 mass_matrix;                            ///< Mbar = J_a I + m_E J^T J [kg m^2]
-    Matrix3 coriolis_matrix;                        ///< Cbar = m_E J^T Jdot [kg m^2/s]
-    Vector3 gravity;                                ///< gbar = -k_g cos theta + m_E g J^T e_z [N m]
-  };
-
-  /// Reduced model Mbar(theta) ddtheta + Cbar dtheta + gbar = u at (theta, dtheta), with FK
-  /// inside. A serial singularity does not affect it and is not reported; at a parallel
-  /// singularity the values are computed (possibly huge) and status says so; when FK has no
-  /// assembly all matrices are NaN.
-  ReducedDynamics reduced_dynamics(const Vector3& theta, const Vector3& dtheta) const noexcept {
-    ReducedDynamics out;
-    Vector3 p;
-    double info = 0.0;
-    out.status = fk_impl(theta, p, info);
-    if (out.status == KinematicStatus::kOk) {
-      for (int i = 0; i < 3; ++i) {
-        if (!daectl::is_finite(dtheta(i))) out.status = KinematicStatus::kNotFinite;
-      }
-    }
-    if (out.status == KinematicStatus::kUnreachable || out.status == KinematicStatus::kNotFinite) {
-      const Scalar nan(std::numeric_limits<double>::quiet_NaN());
-      out.platform_position = p;
-      out.platform_velocity.setConstant(nan);
-      out.jacobian.setConstant(nan);
-      out.mass_matrix.setConstant(nan);
-      out.coriolis_matrix.setConstant(nan);
-      out.gravity.setConstant(nan);
-      return out;
-    }
-    Coordinates s;
-    s << theta, p;
-    const Matrix3 phi_a = actuated_constraint_jacobian(s);
-    const Matrix3 phi_p = platform_constraint_jacobian(s);
-    Scalar det;
-    const Matrix3 inv = inverse3(phi_p, det);
-    const Matrix3 j = -inv * phi_a;
-    const Vector3 dp = j * dtheta;
-    Coordinates v;
-    v << dtheta, dp;
-    const Matrix3 dphi_a = actuated_constraint_jacobian_derivative(s, v);
-    const Matrix3 dphi_p = platform_constraint_jacobian_derivative(s, v);
-    const Matrix3 jdot = -inv * (dphi_p * j + dphi_a);
-    const Scalar ja = params_.actuated_inertia();
-    const Scalar me = params_.moving_platform_mass();
-    const Scalar kg = params_.gravity_torque_constant();
-    out.platform_position = p;
-    out.platform_velocity = dp;
-    out.jacobian = j;
-    out.mass_matrix = me * (j.transpose() * j);
-    out.mass_matrix.diagonal().array() += ja;
-    out.coriolis_matrix = me * (j.transpose() * jdot);
-    {
-      using std::cos;
-      for (int i = 0; i < 3; ++i) out.gravity(i) = -kg * cos(theta(i)) + me * params_.gravity * j(2, i);
-    }
-    if (out.status == KinematicStatus::kOk && !(all_finite(out.mass_matrix) && all_finite(out.coriolis_matrix) &&
-                                                all_finite(out.gravity))) {
-      out.status = KinematicStatus::kNotFinite;
-    }
-    return out;
-  }
-
-  struct InverseDynamics {
-    Vector3 theta;        ///< IK(P) [rad]
-    Vector3 dtheta;       ///< -Phi_a^-1 Phi_p dP [rad/s]
-    Vector3 ddtheta;      ///< -Phi_a^-1 (Phi_p ddP + dPhi_a dtheta + dPhi_p dP) [rad/s^2]
-    Vector3 multipliers;  ///< lambda as in the DAE (scaled: rod forces in N when scale_constraints)
-    Vector3 torque;       ///< u [N m]
-  };
-
-  /// Inverse dynamics along a Cartesian reference (§9, d = 0). Returns kUnreachable,
-  /// kSerialSingular (Phi_a not invertible), kParallelSingular (Phi_p not invertible), kNotFinite
-  /// or kOk; `out` is fully written only on kOk.
-  KinematicStatus try_inverse_dynamics(const Vector3& p, const Vector3& dp, const Vector3& ddp,
-                                       InverseDynamics& out) const noexcept {
-    double info = 0.0;
-    int leg = 0;
-    return inverse_dynamics_impl(p, dp, ddp, out, info, leg);
-  }
-
-  /// Throwing inverse dynamics: std::domain_error naming the pose and the reason.
-  InverseDynamics inverse_dynamics(const Vector3& p, const Vector3& dp, const Vector3& ddp) const {
-    InverseDynamics out;
-    double info = 0.0;
-    int leg = 0;
-    const KinematicStatus st = inverse_dynamics_impl(p, dp, ddp, out, info, leg);
-    if (st == KinematicStatus::kOk) return out;
-    if (leg >= 0) throw_ik_error("DeltaRobot::inverse_dynamics", p, leg, st, info);
-    std::string why = std::string(to_string(st));
-    if (st == KinematicStatus::kParallelSingular) {
-      why += " (parallel measure " + daectl::format_number(info) + " < tolerance " +
-             daectl::format_number(params_.singularity_tolerance) + ")";
-    }
-    throw std::domain_error("DeltaRobot::inverse_dynamics: pose P = " + daectl::format_vector(p) +
-                            " m, velocity " + daectl::format_vector(dp) + " m/s, acceleration " +
-                            daectl::format_vector(ddp) + " m/s^2: " + why);
-  }
-
   /// T = 1/2 J_a |dtheta|^2 + 1/2 m_E |dP|^2 [J] (§3).
   Scalar kinetic_energy(const Coordinates& /*s*/, const Coordinates& v) const {
     return 0.5 * params_.actuated_inertia() * v.template head<3>().squaredNorm() +
@@ -541,224 +358,6 @@ class DeltaRobot {
   }
 
  private:
-  template <class Derived>
-  static bool all_finite(const Eigen::MatrixBase<Derived>& m) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) {
-      for (Eigen::Index i = 0; i < m.rows(); ++i) {
-        if (!daectl::is_finite(m(i, j))) return false;
-      }
-    }
-    return true;
-  }
-
-  /// Inverse of a 3x3 matrix by the adjugate; det receives the determinant.
-  static Matrix3 inverse3(const Matrix3& m, Scalar& det) {
-    Matrix3 adj;
-    adj(0, 0) = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-    adj(0, 1) = m(0, 2) * m(2, 1) - m(0, 1) * m(2, 2);
-    adj(0, 2) = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1);
-    adj(1, 0) = m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2);
-    adj(1, 1) = m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0);
-    adj(1, 2) = m(0, 2) * m(1, 0) - m(0, 0) * m(1, 2);
-    adj(2, 0) = m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0);
-    adj(2, 1) = m(0, 1) * m(2, 0) - m(0, 0) * m(2, 1);
-    adj(2, 2) = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-    det = m(0, 0) * adj(0, 0) + m(0, 1) * adj(1, 0) + m(0, 2) * adj(2, 0);
-    return adj / det;
-  }
-
-  static Scalar det3(const Matrix3& m) {
-    return m(0, 0) * (m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1)) - m(0, 1) * (m(1, 0) * m(2, 2) - m(1, 2) * m(2, 0)) +
-           m(0, 2) * (m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0));
-  }
-
-  static Vector3 cross3(const Vector3& a, const Vector3& b) {
-    return Vector3(a(1) * b(2) - a(2) * b(1), a(2) * b(0) - a(0) * b(2), a(0) * b(1) - a(1) * b(0));
-  }
-
-  double parallel_measure_from(const Coordinates& s, const Matrix3& phi_p) const {
-    const Vector3 p = s.template tail<3>();
-    double denom = 8.0;
-    for (int i = 0; i < 3; ++i) denom *= daectl::scalar_value((p - sphere_centre(i, s(i))).norm());
-    if (!(denom > 0.0)) return 0.0;
-    return std::abs(daectl::scalar_value(det3(phi_p))) / denom;
-  }
-
-  /// One leg of the IK. info: |C|/sqrt(A^2+B^2) when unreachable, the serial measure otherwise.
-  KinematicStatus ik_leg(int i, const Vector3& p, Scalar& theta, double& info) const noexcept {
-    using std::acos;
-    using std::atan2;
-    using std::sqrt;
-    const Scalar nan(std::numeric_limits<double>::quiet_NaN());
-    theta = nan;
-    for (int k = 0; k < 3; ++k) {
-      if (!daectl::is_finite(p(k))) return KinematicStatus::kNotFinite;
-    }
-    const Scalar l1 = params_.upper_arm_length;
-    const Scalar l2 = params_.forearm_length;
-    const Scalar rho = params_.radius_offset();
-    const Scalar w = p(0) * c_(i) + p(1) * s_(i);
-    const Scalar a = 2.0 * l1 * (rho - w);
-    const Scalar b = 2.0 * l1 * p(2);
-    const Scalar c = rho * rho - 2.0 * rho * w + p.squaredNorm() + l1 * l1 - l2 * l2;
-    const Scalar n2 = a * a + b * b;
-    if (!(daectl::scalar_value(n2) > 0.0)) {
-      // P on the line where every elbow angle gives the same distance: a circle of solutions
-      // (serial singular) if C = 0, none otherwise.
-      info = std::numeric_limits<double>::infinity();
-      if (daectl::scalar_value(c) == 0.0) {
-        theta = Scalar(0.0);
-        info = 0.0;
-        return KinematicStatus::kSerialSingular;
-      }
-      return KinematicStatus::kUnreachable;
-    }
-    const Scalar n = sqrt(n2);
-    const Scalar k = -c / n;
-    if (!(std::abs(daectl::scalar_value(k)) <= 1.0)) {
-      info = std::abs(daectl::scalar_value(k));
-      return KinematicStatus::kUnreachable;
-    }
-    theta = atan2(b, a) + acos(k);
-    if (daectl::scalar_value(theta) > std::numbers::pi) theta -= 2.0 * std::numbers::pi;
-    // Serial measure at the solution: |Phi_a,ii| / (2 L1 |P - C_i|).
-    {
-      using std::cos;
-      using std::sin;
-      const double phi = daectl::scalar_value(2.0 * l1 * ((rho - w) * sin(theta) - p(2) * cos(theta)));
-      const double len = daectl::scalar_value((p - sphere_centre(i, theta)).norm());
-      info = std::abs(phi) / (2.0 * daectl::scalar_value(l1) * len);
-    }
-    if (!std::isfinite(daectl::scalar_value(theta))) return KinematicStatus::kNotFinite;
-    if (!(info >= params_.singularity_tolerance)) return KinematicStatus::kSerialSingular;
-    return KinematicStatus::kOk;
-  }
-
-  /// FK. info: Z^2 [m^2] when unreachable, the parallel measure otherwise.
-  KinematicStatus fk_impl(const Vector3& theta, Vector3& p, double& info) const noexcept {
-    using std::sqrt;
-    const Scalar nan(std::numeric_limits<double>::quiet_NaN());
-    p.setConstant(nan);
-    for (int k = 0; k < 3; ++k) {
-      if (!daectl::is_finite(theta(k))) return KinematicStatus::kNotFinite;
-    }
-    const Scalar l2 = params_.forearm_length;
-    const double tol = params_.singularity_tolerance;
-    const double l2d = daectl::scalar_value(l2);
-    const Vector3 c1 = sphere_centre(0, theta(0));
-    const Vector3 c2 = sphere_centre(1, theta(1));
-    const Vector3 c3 = sphere_centre(2, theta(2));
-    const Vector3 e21 = c2 - c1;
-    const Vector3 e31 = c3 - c1;
-    const Scalar d = e21.norm();
-    if (!(daectl::scalar_value(d) > tol * l2d)) {
-      info = 0.0;  // two coincident sphere centres: a circle of solutions or none
-      return KinematicStatus::kParallelSingular;
-    }
-    const Vector3 ex = e21 / d;
-    const Scalar xi = ex.dot(e31);
-    const Vector3 t = e31 - xi * ex;
-    const Scalar eta = t.norm();
-    if (!(daectl::scalar_value(eta) > tol * l2d)) {
-      info = 0.0;  // collinear sphere centres (§7.2: eta = 0, degenerate)
-      return KinematicStatus::kParallelSingular;
-    }
-    const Vector3 ey = t / eta;
-    const Vector3 ez = cross3(ex, ey);
-    const Scalar xx = 0.5 * d;
-    const Scalar yy = (xi * xi + eta * eta - 2.0 * xi * xx) / (2.0 * eta);
-    const Scalar z2 = l2 * l2 - xx * xx - yy * yy;
-    if (!daectl::is_finite(z2)) return KinematicStatus::kNotFinite;
-    if (daectl::scalar_value(z2) < 0.0) {
-      info = daectl::scalar_value(z2);
-      return KinematicStatus::kUnreachable;
-    }
-    const Scalar zz = sqrt(z2);
-    // The root with the smaller z (platform below the sphere-centre plane).
-    const Scalar sign = daectl::scalar_value(ez(2)) > 0.0 ? Scalar(-1.0) : Scalar(1.0);
-    p = c1 + xx * ex + yy * ey + sign * zz * ez;
-    Coordinates s;
-    s << theta, p;
-    info = parallel_measure_from(s, platform_constraint_jacobian(s));
-    if (!(info >= tol)) return KinematicStatus::kParallelSingular;
-    return KinematicStatus::kOk;
-  }
-
-  [[noreturn]] void throw_ik_error(const char* where, const Vector3& p, int leg, KinematicStatus st,
-                                   double info) const {
-    std::string why;
-    if (st == KinematicStatus::kUnreachable) {
-      why = "unreachable: no elbow position puts the forearm end at distance L2 (|C/sqrt(A^2+B^2)| = " +
-            daectl::format_number(info) + " > 1)";
-    } else if (st == KinematicStatus::kSerialSingular) {
-      why = std::string(to_string(st)) + ": forearm perpendicular to the elbow motion (serial measure " +
-            daectl::format_number(info) + " < tolerance " + daectl::format_number(params_.singularity_tolerance) + ")";
-    } else {
-      why = std::string(to_string(st));
-    }
-    throw std::domain_error(std::string(where) + ": pose P = " + daectl::format_vector(p) + " m, leg " +
-                            std::to_string(leg + 1) + ": " + why);
-  }
-
-  [[noreturn]] void throw_fk_error(const char* where, const Vector3& theta, KinematicStatus st, double info) const {
-    std::string why;
-    if (st == KinematicStatus::kUnreachable) {
-      why = "unreachable: the three forearm spheres do not intersect (Z^2 = " + daectl::format_number(info) +
-            " m^2 < 0)";
-    } else if (st == KinematicStatus::kParallelSingular) {
-      why = std::string(to_string(st)) + ": forearms coplanar or sphere centres degenerate (parallel measure " +
-            daectl::format_number(info) + " < tolerance " + daectl::format_number(params_.singularity_tolerance) +
-            ")";
-    } else {
-      why = std::string(to_string(st));
-    }
-    throw std::domain_error(std::string(where) + ": theta = " + daectl::format_vector(theta) + " rad: " + why);
-  }
-
-  /// leg: index of the failing IK leg (0..2), or -1 when IK succeeded.
-  KinematicStatus inverse_dynamics_impl(const Vector3& p, const Vector3& dp, const Vector3& ddp, InverseDynamics& out,
-                                        double& info, int& leg) const noexcept {
-    using std::cos;
-    leg = -1;
-    for (int i = 0; i < 3; ++i) {
-      const KinematicStatus st = ik_leg(i, p, out.theta(i), info);
-      if (st != KinematicStatus::kOk) {
-        leg = i;
-        return st;
-      }
-    }
-    for (int k = 0; k < 3; ++k) {
-      if (!daectl::is_finite(dp(k)) || !daectl::is_finite(ddp(k))) return KinematicStatus::kNotFinite;
-    }
-    Coordinates s;
-    s << out.theta, p;
-    const Matrix3 phi_a = actuated_constraint_jacobian(s);
-    const Matrix3 phi_p = platform_constraint_jacobian(s);
-    info = parallel_measure_from(s, phi_p);
-    if (!(info >= params_.singularity_tolerance)) return KinematicStatus::kParallelSingular;
-    Scalar det;
-    const Matrix3 inv = inverse3(phi_p, det);
-    const Vector3 rhs_v = phi_p * dp;
-    for (int i = 0; i < 3; ++i) out.dtheta(i) = -rhs_v(i) / phi_a(i, i);
-    Coordinates v;
-    v << out.dtheta, dp;
-    const Vector3 rhs_a = phi_p * ddp + actuated_constraint_jacobian_derivative(s, v) * out.dtheta +
-                          platform_constraint_jacobian_derivative(s, v) * dp;
-    for (int i = 0; i < 3; ++i) out.ddtheta(i) = -rhs_a(i) / phi_a(i, i);
-    const Scalar me = params_.moving_platform_mass();
-    Vector3 platform_force = me * ddp;
-    platform_force(2) += me * params_.gravity;
-    const Vector3 lambda = -(inv.transpose() * platform_force);  // unscaled (f in m^2)
-    const Scalar kg = params_.gravity_torque_constant();
-    const Scalar ja = params_.actuated_inertia();
-    for (int i = 0; i < 3; ++i) out.torque(i) = ja * out.ddtheta(i) - kg * cos(out.theta(i)) + phi_a(i, i) * lambda(i);
-    out.multipliers = lambda / constraint_scale();
-    if (!(all_finite(out.torque) && all_finite(out.multipliers) && all_finite(out.ddtheta))) {
-      return KinematicStatus::kNotFinite;
-    }
-    return KinematicStatus::kOk;
-  }
-
   Params params_;
   Vector3 c_;  ///< cos alpha_i (derived from params at construction, immutable)
   Vector3 s_;  ///< sin alpha_i

@@ -9,7 +9,7 @@
 ///   \dot\theta_d = -\Phi_a^{-1}\Phi_p \dot P_d,\qquad
 ///   \ddot\theta_d = -\Phi_a^{-1}\left(\Phi_p \ddot P_d + \dot\Phi_a\dot\theta_d + \dot\Phi_p \dot P_d\right),
 /// \f]
-/// evaluated through `models::DeltaRobot::try_inverse_dynamics` (only the geometry of the
+/// evaluated through `models::try_inverse_dynamics` (delta_dynamics.hpp; only the geometry of the
 /// model matters for θ_d, θ̇_d, θ̈_d; the masses only enter the unused torque).
 ///
 /// | member of `JointReference` | symbol | unit |
@@ -35,6 +35,8 @@
 
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/models/delta_dynamics.hpp"
+#include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
 
@@ -59,9 +61,9 @@ class DeltaJointReference {
   [[nodiscard]] KinematicStatus evaluate(double t, JointReference& out) const noexcept {
     if (!std::isfinite(t)) return KinematicStatus::kNotFinite;
     out.cartesian = path_.evaluate(t);
-    typename models::DeltaRobotd::InverseDynamics id;
-    const KinematicStatus status = model_.try_inverse_dynamics(out.cartesian.position, out.cartesian.velocity,
-                                                               out.cartesian.acceleration, id);
+    models::DeltaInverseDynamics<double> id;
+    const KinematicStatus status = models::try_inverse_dynamics(model_, out.cartesian.position, out.cartesian.velocity,
+                                                                out.cartesian.acceleration, id);
     if (status != KinematicStatus::kOk) return status;
     out.position = id.theta;
     out.velocity = id.dtheta;
@@ -95,7 +97,7 @@ class DeltaJointReference {
     os << "P = (" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
     std::string detail_text;
     try {
-      (void)model_.inverse_kinematics(p);
+      (void)models::inverse_kinematics(model_, p);
     } catch (const std::domain_error& e) {
       const std::string what = e.what();
       const std::size_t pos = what.find("leg ");

@@ -12,6 +12,7 @@
 
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
+#include "daectl/models/delta_dynamics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
 
@@ -51,7 +52,7 @@ inline std::string describe_delta_failure(const models::DeltaRobotd& model, doub
     os << "non-finite reference theta_d = (" << r.position.transpose() << ") rad";
     return os.str();
   }
-  const typename models::DeltaRobotd::ReducedDynamics rd = model.reduced_dynamics(theta, dtheta);
+  const models::DeltaReducedDynamics<double> rd = models::reduced_dynamics(model, theta, dtheta);
   if (rd.status != KinematicStatus::kOk) {
     os << "controller model at theta = (" << theta(0) << ", " << theta(1) << ", " << theta(2)
        << ") rad: " << to_string(rd.status);
