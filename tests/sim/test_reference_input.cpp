@@ -79,11 +79,12 @@ struct AnglePiWelded {
   }
 };
 
-/// φ_d(t) = sin t: the closed-form generator form, which cannot fail. Counts its evaluations.
+/// φ_d(t) = sin t: the closed-form generator form, which cannot fail. Each copy counts its own
+/// evaluations (the loop's copy is `ClosedLoop::reference_generator()`).
 struct SineAngle {
-  int* evaluations = nullptr;
+  mutable long evaluations = 0;
   AngleReference evaluate(double t) const noexcept {
-    if (evaluations != nullptr) ++*evaluations;
+    ++evaluations;
     return {std::sin(t), std::cos(t)};
   }
 };
@@ -153,14 +154,18 @@ TEST_P(ReferenceInput, TheObserverSeesTheReferenceTheControllerUsed) {
   EXPECT_EQ(shown, loop.num_samples() + 1);
 }
 
-TEST(ReferenceInput, TheSampledLoopEvaluatesTheGeneratorOncePerSample) {
-  int evaluations = 0;
-  ClosedLoop loop(Point{}, AnglePiTracking{}, SineAngle{&evaluations}, settings_for(ControllerMode::kSampled));
+TEST_P(ReferenceInput, TheLoopEvaluatesTheGeneratorOncePerSample) {
+  // Counted: the evaluations of the loop's own generator, whose sample the controller's initial
+  // state, u_k, advance_state and the observer share. Sampled, these are all of them. Continuous,
+  // the law also runs inside the residual with its own copy of the generator (BoundReference),
+  // evaluated at every residual evaluation of IDA; that copy's evaluations are not counted here.
+  ClosedLoop loop(Point{}, AnglePiTracking{}, SineAngle{}, settings_for(GetParam()));
   loop.initialize(kQ0, kV0);
-  const int at_start = evaluations;  // the initial state's and sample 0's
+  EXPECT_EQ(loop.reference_generator().evaluations, 1);  // sample 0: initial state and u_0
+  loop.step();
+  EXPECT_EQ(loop.reference_generator().evaluations, 2);
   loop.run([](const auto&) {});
-  EXPECT_LE(at_start, 2);
-  EXPECT_EQ(evaluations - at_start, loop.num_samples());
+  EXPECT_EQ(loop.reference_generator().evaluations, loop.num_samples() + 1);
 }
 
 TEST_P(ReferenceInput, AnUnavailableReferenceStopsTheLoopWithTheTimeAndTheGeneratorsReason) {

@@ -533,6 +533,7 @@ class ClosedLoop {
     ContinuousEngine(System system, const IdaSettings& ida) : stepper(std::move(system), ida) {}
     IdaStepper<System> stepper;
     typename System::StateVector y, yp;
+    Reference reference{};  ///< the reference at the current sample, as the loop evaluated it (for the log)
   };
   using ContinuousEngineType = std::conditional_t<kCanRunContinuous, ContinuousEngine<Controller>, std::monostate>;
 
@@ -581,6 +582,7 @@ class ClosedLoop {
     sampled_.emplace(std::move(system), settings_.ida);
     sampled_->y = y;
     sampled_->yp = yp;
+    sampled_->reference = r0;  // sample 0's, for u_0 too
     sampled_->controller_state = xc;
     arrive_sampled(0);
   }
@@ -612,7 +614,8 @@ class ClosedLoop {
     const Coordinates v = y_k.template segment<n>(System::kV);
     e.measurement = System::measurement(y_k);
     typename System::Measurement& meas = e.measurement;
-    detail::evaluate_loop_reference(generator_, tk, e.reference);
+    // Once per sample: at k = 0 initialize_sampled has evaluated it for the initial state.
+    if (k > 0) detail::evaluate_loop_reference(generator_, tk, e.reference);
     const Reference& r = e.reference;
     const Vector<double, nc>& xc = e.controller_state;
     System& sys = e.stepper.system();
@@ -676,12 +679,12 @@ class ClosedLoop {
     System system(plant_, ContinuousLaw<Controller>::make(controller_, generator_));
     system.set_smooth_disturbance(disturbances_.smooth);
     typename System::StateVector y, yp;
+    Reference r0{};
     {
       // The controller's states start from its own initial_state at the projected plant state.
       GglSystem<Model> probe(plant_);
       typename GglSystem<Model>::StateVector yq, ypq;
       consistent_state(probe, t0, q0, v0, Vector<double, 0>{}, yq, ypq);
-      Reference r0{};
       detail::evaluate_loop_reference(generator_, t0, r0);
       const Vector<double, nc> xc0 = controller_initial_state(controller_, t0, GglSystem<Model>::measurement(yq), r0);
       if (has_noise_) system.set_held_force(disturbances_.noise.draw());
@@ -691,6 +694,7 @@ class ClosedLoop {
     Engine& e = *continuous_;
     e.y = y;
     e.yp = yp;
+    e.reference = r0;  // sample 0's, for the log of u_0 too
     System& sys = e.stepper.system();
     const typename System::StateVector atol =
         sys.absolute_tolerances(settings_.tolerances, settings_.ida.relative_tolerance, e.y);
@@ -756,8 +760,9 @@ class ClosedLoop {
     }
     const auto& y_now = e.stepper.y();
     const Vector<double, nc> xc = y_now.template segment<nc>(System::kXc);
-    Reference r{};
-    detail::evaluate_loop_reference(generator_, tk, r);
+    // Once per sample (outside the residual): at k = 0 initialize_continuous has evaluated it.
+    if (k > 0) detail::evaluate_loop_reference(generator_, tk, e.reference);
+    const Reference& r = e.reference;
     const Output control = compute_control(controller_, tk, System::measurement(y_now), xc, r);
     if (control.status != ControlStatus::kOk) {
       detail::throw_control_failure(controller_, tk, control.status, System::measurement(y_now), xc, r);
