@@ -358,7 +358,9 @@ class ClosedLoop {
   using Output = std::remove_cvref_t<decltype(compute_control(
       std::declval<const Controller&>(), 0.0, std::declval<const PlantMeasurement<n, m>&>(),
       std::declval<const typename Controller::State&>(), std::declval<const Reference&>()))>;
-  static constexpr int nr = control_terms_size<Controller, n, m>();
+  /// NR of an `Output` that is `ControlOutputWithTerms<nu, NR>` (its reference and error
+  /// columns in the recorded trajectory), else 0.
+  static constexpr int nr = daectl::detail::control_terms_size<Output>::value;
   /// Whether this controller can run inside the residual (`ControllerMode::kContinuous`).
   static constexpr bool kCanRunContinuous = ContinuousController<Controller, n, m, nu>;
 
