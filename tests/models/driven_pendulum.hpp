@@ -8,7 +8,8 @@
 /// (the rod is radial and its tension supplies the centripetal force): λ = m (R + L) ω² / L.
 /// An input force u (B = I) lets a sampled loop push it off that solution.
 /// (tests/sim/test_user_models.cpp simulates it against that solution; tests/conformance checks
-/// its properties.)
+/// its properties.) Kept apart from point_on_circle.hpp on purpose: it is the time-dependent
+/// form of the concept, that one the time-free form (see there).
 
 #include <Eigen/Core>
 #include <cmath>

@@ -6,6 +6,13 @@
 ///
 /// q = (x, y) [m], g(q) = ½(‖q‖² − r²) = 0, M = m I, h = (c ẋ, c ẏ + m g_0), B = I,
 /// Ġ v = ‖v‖².
+///
+/// Not merged with driven_pendulum.hpp, also a point mass on a circle: this one is the
+/// scleronomic form (`constraints(q)`, no t) with gravity and damping and the castable/plain
+/// switch; that one the rheonomic form (`constraints(q, t)`, ∂g/∂t ≠ 0) with an exact solution.
+/// The two signatures of the concept are what the pair tests. The rank-deficient circle of
+/// tests/sim/test_user_models.cpp (`DuplicatedConstraint`) is invalid on purpose and stays there,
+/// outside this directory, whose models all pass the conformance suite.
 
 #include <Eigen/Core>
 

@@ -253,7 +253,9 @@ TEST(UserModels, StartFarFromTheConstraintsIsRefusedNamingTheCoordinate) {
   }
 }
 
-/// Two identical constraints: G has rank 1 of 2 at every q.
+/// Two identical constraints: G has rank 1 of 2 at every q. A point on the unit circle like
+/// PointOnCircle with its constraint written twice, kept here as its own small model: it is
+/// invalid on purpose, and every model in tests/models must pass the conformance suite.
 struct DuplicatedConstraint {
   using Scalar = double;
   static constexpr int kNumCoordinates = 2, kNumConstraints = 2, kNumInputs = 0;
