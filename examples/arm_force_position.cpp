@@ -16,13 +16,14 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "common/metrics_table.hpp"
 #include "common/program.hpp"
+#include "daectl/analysis/force_position_tracking_metrics.hpp"
 #include "daectl/controllers/sampled_force_sensor.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
-#include "daectl/io/csv_writer.hpp"
+#include "daectl/io/metrics_table.hpp"
+#include "daectl/io/sample_schema.hpp"
 #include "daectl/sim/closed_loop.hpp"
-#include "daectl/sim/metrics.hpp"
+#include "daectl/sim/loop_metrics.hpp"
 
 namespace {
 
@@ -55,13 +56,41 @@ struct Variant {
   bool perturbed;
 };
 
-struct Metrics {
+/// One variant's run: its name (the CSV's `variant` cell) and its metrics.
+struct Run {
   std::string name;
-  double max_x = 0, rms_x = 0, max_f = 0, rms_f = 0, settle_1e6 = 0, rms_u = 0, max_u = 0, chatter = 0, residual = 0;
-  double max_jump = 0;  // max ‖U_k − U_{k−1}‖∞ over t ≥ 1 s [N·m]
-  sim::IdaStatistics ida{};
-  double wall_us_per_sample = 0;  // [µs] controller + IDA per control sample
+  analysis::MetricSet metrics;
 };
+
+/// One CSV row: what the observer reads of a loop sample, computed once (the two controller
+/// set-ups, with and without the force sensor, have different sample types).
+struct ArmRow {
+  double t = 0.0;
+  Vector<double, 2> q, v;           // joint angles [rad] and rates [rad/s]
+  Vector<double, 2> x, x_d;         // end effector and its reference [m]
+  double lambda = 0.0, lambda_d = 0.0;  // contact multiplier and its reference [N·m²]
+  Vector<double, 2> u;              // joint torques held from t on [N·m]
+  double residual = 0.0;            // φ(q) [m]
+  double contact_force = 0.0;       // λ / (J_φ J_φᵀ): the normal force on the wall [N]
+};
+
+/// The arm CSV (docs/examples.md, "Arm CSV columns"), each column declared once with what it reads.
+io::SampleSchema<ArmRow> arm_csv_schema() {
+  io::SampleSchema<ArmRow> c;
+  c.add("t", [](const ArmRow& r) { return r.t; });
+  c.add_indexed("q", 2, "", [](const ArmRow& r, int i) { return r.q(i); });
+  c.add_indexed("dq", 2, "", [](const ArmRow& r, int i) { return r.v(i); });
+  c.add("x", [](const ArmRow& r) { return r.x(0); });
+  c.add("y", [](const ArmRow& r) { return r.x(1); });
+  c.add("x_d", [](const ArmRow& r) { return r.x_d(0); });
+  c.add("y_d", [](const ArmRow& r) { return r.x_d(1); });
+  c.add("lambda", [](const ArmRow& r) { return r.lambda; });
+  c.add("lambda_d", [](const ArmRow& r) { return r.lambda_d; });
+  c.add_indexed("u", 2, "", [](const ArmRow& r, int i) { return r.u(i); });
+  c.add("phi", [](const ArmRow& r) { return r.residual; });
+  c.add("contact_force_n", [](const ArmRow& r) { return r.contact_force; });
+  return c;
+}
 
 models::InclinedWall<double> wall(const Options& o) { return models::InclinedWall<double>(o.wall_slope, o.wall_x); }
 
@@ -83,7 +112,7 @@ const std::vector<Variant>& all_variants() {
   return variants;
 }
 
-Metrics run(const Variant& v, const Options& o) {
+Run run(const Variant& v, const Options& o) {
   const Arm model(models::PlanarArmParams<2>::two_link_paper(), wall(o));  // the controller's nominal model (ParraVega2001 Table I)
   const Arm plant = plant_arm(o);
   const trajectories::WallTrajectory reference(model);
@@ -120,32 +149,25 @@ Metrics run(const Variant& v, const Options& o) {
   if (o.noise > 0.0) d.noise = WhiteNoise<2>(Vector<double, 2>::Constant(o.noise), o.seed);
 
   const std::string path = (std::filesystem::path(o.out) / ("arm_force_position_" + v.name + ".csv")).string();
-  io::CsvWriter csv(path, {"t", "q1", "q2", "dq1", "dq2", "x", "y", "x_d", "y_d", "lambda", "lambda_d", "u1", "u2", "phi",
-                           "contact_force_n"});
-  sim::RmsMax ex, ef, eu;
-  sim::SettlingTime settle(1e-6, 0.0);
-  sim::TotalVariation<2> tv;
-  double max_jump = 0.0;
-  Vector<double, 2> u_previous = Vector<double, 2>::Zero();
+  io::SampleCsvWriter<ArmRow> csv(path, arm_csv_schema());
+  analysis::ForcePositionTrackingMetrics<2> tracking(
+      {.start_time = 0.0, .transient = 2.0, .torque_jump_from = 1.0, .settle_band = 1e-6, .sample_period = o.sample_period});
   auto observe = [&](const auto& smp) {
     const trajectories::ArmWallReference& ref = smp.reference;  // the sample the controller followed
-    const Vector<double, 2> x = plant.forward_kinematics(smp.q);
-    const double e_x = (x - ref.cartesian).norm();
-    const double e_f = smp.lambda(0) - ref.force;
-    if (smp.t >= 2.0 - 1e-12) {
-      ex.add(e_x);
-      ef.add(e_f);
-    }
-    settle.add(smp.t, e_x, smp.t + o.sample_period);
-    eu.add(smp.u(0));
-    eu.add(smp.u(1));
-    tv.add(smp.t, smp.u);
-    if (smp.t >= 1.0 - 1e-12) max_jump = std::max(max_jump, (smp.u - u_previous).cwiseAbs().maxCoeff());
-    u_previous = smp.u;
-    // The normal force on the wall [N]: λ / (J_φ J_φᵀ) (planar-arm-model.md).
-    const double jj = plant.constraint_jacobian(smp.q).squaredNorm();
-    csv.write_row({smp.t, smp.q(0), smp.q(1), smp.v(0), smp.v(1), x(0), x(1), ref.cartesian(0), ref.cartesian(1),
-                   smp.lambda(0), ref.force, smp.u(0), smp.u(1), smp.constraint_residual, smp.lambda(0) / jj});
+    ArmRow row;
+    row.t = smp.t;
+    row.q = smp.q;
+    row.v = smp.v;
+    row.x = plant.forward_kinematics(smp.q);
+    row.x_d = ref.cartesian;
+    row.lambda = smp.lambda(0);
+    row.lambda_d = ref.force;
+    row.u = smp.u;
+    row.residual = smp.constraint_residual;
+    // The normal force on the wall [N]: λ / (J_φ J_φᵀ) (docs/planar-arm-model.md).
+    row.contact_force = smp.lambda(0) / plant.constraint_jacobian(smp.q).squaredNorm();
+    tracking.add(row.t, row.x, row.x_d, row.lambda, row.lambda_d, row.u);
+    csv.write(row);
   };
   // Sampled variants with a measured force (--force-measurement) break the λ/U loop of §9.1.
   const sim::LoopResult result = [&] {
@@ -158,54 +180,21 @@ Metrics run(const Variant& v, const Options& o) {
     return sim::simulate(plant, controller, reference, q0, Vector<double, 2>::Zero(), d, s, observe);
   }();
   csv.commit();
-  Metrics m;
-  m.name = v.name;
-  m.max_x = ex.max();
-  m.rms_x = ex.rms();
-  m.max_f = ef.max();
-  m.rms_f = ef.rms();
-  m.settle_1e6 = settle.time();
-  m.rms_u = eu.rms();
-  m.max_u = eu.max();
-  m.chatter = tv.per_second();
-  m.max_jump = max_jump;
-  m.residual = result.max_constraint_residual;
-  m.ida = result.ida;
-  m.wall_us_per_sample = result.microseconds_per_sample();
-  return m;
-}
-
-/// docs/examples.md, "Metrics": errors over t >= 2 s (the force error is that of the multiplier
-/// λ, in N·m²), the settling time of ‖X − X_d‖ into 1e-6 m, torques over the whole run, the torque
-/// jump over t >= 1 s, IDA counters as integers, then the wall time per control sample.
-const std::vector<examples::MetricColumn>& metric_columns() {
-  static const std::vector<examples::MetricColumn> columns = [] {
-    std::vector<examples::MetricColumn> c = {
-        {"max_cartesian_error_m"}, {"rms_cartesian_error_m"},     {"max_force_error_Nm2"},
-        {"rms_force_error_Nm2"},   {"settling_time_s"},           {"rms_torque_Nm"},
-        {"max_torque_Nm"},         {"chattering_index_Nm_per_s"}, {"max_torque_jump_Nm"},
-        {"max_constraint_residual_m"}};
-    for (examples::MetricColumn& ida : examples::ida_counter_columns(false)) c.push_back(std::move(ida));
-    c.push_back({examples::kWallTimeMetric});
-    return c;
-  }();
-  return columns;
-}
-
-std::vector<double> metric_values(const Metrics& r) {
-  return {r.max_x, r.rms_x, r.max_f, r.rms_f, r.settle_1e6, r.rms_u, r.max_u, r.chatter, r.max_jump, r.residual,
-          double(r.ida.steps), double(r.ida.residual_evaluations), double(r.ida.jacobian_evaluations),
-          double(r.ida.error_test_failures), r.wall_us_per_sample};
+  Run r{v.name, tracking.metrics()};
+  sim::append_loop_metrics(r.metrics, result);
+  return r;
 }
 
 /// One column (CSV row) per variant run, named as its CSV file arm_force_position_<variant>.csv.
-examples::MetricsTable metrics_table(const std::vector<Metrics>& runs) {
-  examples::MetricsTable table(metric_columns());
-  for (const Metrics& r : runs) table.add_run(r.name, metric_values(r));
+/// analysis::ForcePositionTrackingMetrics (errors over t >= 2 s, the torque jump over t >= 1 s,
+/// the settling time of ‖X − X_d‖ into 1e-6 m), then the loop's metrics (docs/examples.md, "Metrics").
+io::MetricsTable metrics_table(const std::vector<Run>& runs) {
+  io::MetricsTable table("variant");
+  for (const Run& r : runs) table.add_run(r.name, r.metrics);
   return table;
 }
 
-void print_table(const std::vector<Metrics>& runs, const Options& o) {
+void print_table(const std::vector<Run>& runs, const Options& o) {
   std::cout << "Two-link arm on the inclined wall, " << o.duration << " s, Ts = " << o.sample_period * 1e3
             << " ms, perturbation p0 = " << o.perturbation << " N m (variants marked 'pert'), noise sigma = " << o.noise
             << " N m, mismatch " << o.mismatch << ", rtol " << o.rtol << ", desired surface " << o.desired_surface
@@ -271,7 +260,7 @@ int main(int argc, char** argv) {
   }
   if (!examples::prepare_output_directory(o.out)) return 1;
   return examples::run_reporting_errors("arm_force_position", o.out, [&] {
-    std::vector<Metrics> runs;
+    std::vector<Run> runs;
     std::string written;
     for (int i = 0; i < static_cast<int>(all_variants().size()); ++i) {
       const Variant& v = all_variants()[static_cast<std::size_t>(i)];
@@ -280,7 +269,7 @@ int main(int argc, char** argv) {
       written += v.name + ",";
     }
     print_table(runs, o);
-    metrics_table(runs).write_csv((std::filesystem::path(o.out) / "arm_force_position_metrics.csv").string(), "variant");
+    metrics_table(runs).write_csv((std::filesystem::path(o.out) / "arm_force_position_metrics.csv").string());
     std::cout << "\nwrote " << o.out << "/arm_force_position_{" << written << "metrics}.csv\n";
   });
 }

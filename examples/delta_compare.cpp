@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
     dsc_smc_gains.torque_limit = options.torque_limit_gain();
     const controllers::Backstepping backstepping(setup.controller_model, backstepping_gains);
     const controllers::DscSmc dsc_smc(setup.controller_model, dsc_smc_gains);
-    std::vector<examples::DeltaMetrics> runs;
+    std::vector<examples::DeltaRun> runs;
     runs.push_back(examples::run_delta("backstepping", "delta_compare_backstepping", backstepping, setup, options));
     runs.push_back(examples::run_delta("dsc_smc", "delta_compare_dsc_smc", dsc_smc, setup, options));
     examples::print_delta_table(std::cout, runs, options);

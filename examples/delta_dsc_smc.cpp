@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
     controllers::DscSmcGains gains;
     gains.torque_limit = options.torque_limit_gain();
     const controllers::DscSmc controller(setup.controller_model, gains);
-    const examples::DeltaMetrics m = examples::run_delta("dsc_smc", "delta_dsc_smc", controller, setup, options);
+    const examples::DeltaRun m = examples::run_delta("dsc_smc", "delta_dsc_smc", controller, setup, options);
     examples::print_delta_table(std::cout, {m}, options);
     examples::write_delta_metrics_csv((std::filesystem::path(options.out) / "delta_dsc_smc_metrics.csv").string(), {m});
     std::cout << "\nwrote " << options.out << "/delta_dsc_smc{,_metrics}.csv\n";

@@ -18,16 +18,17 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "common/metrics_table.hpp"
 #include "common/program.hpp"
+#include "daectl/analysis/slider_pkm_tracking_metrics.hpp"
 #include "daectl/approximation/rbf_text_format.hpp"
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
-#include "daectl/io/csv_writer.hpp"
+#include "daectl/io/metrics_table.hpp"
+#include "daectl/io/sample_schema.hpp"
 #include "daectl/models/slider_pm3.hpp"
 #include "daectl/sim/closed_loop.hpp"
-#include "daectl/sim/metrics.hpp"
+#include "daectl/sim/loop_metrics.hpp"
 #include "daectl/trajectories/pkm_paths.hpp"
 
 namespace {
@@ -65,22 +66,10 @@ struct Options {
   std::string save_network_file;  // save the trained network
 };
 
-/// One axis-wise running statistic of |e|.
-struct AxisStats {
-  std::array<sim::RmsMax, 3> axis;
-  void add(const Vector3d& e) {
-    for (int i = 0; i < 3; ++i) axis[static_cast<std::size_t>(i)].add(e[i]);
-  }
-  [[nodiscard]] Vector3d max() const { return {axis[0].max(), axis[1].max(), axis[2].max()}; }
-  [[nodiscard]] Vector3d rms() const { return {axis[0].rms(), axis[1].rms(), axis[2].rms()}; }
-};
-
-struct Metrics {
+/// One run: its name, its metrics and, on the square, the mean error at each Table 1 test point.
+struct Run {
   std::string name;
-  Vector3d max_error = Vector3d::Zero(), rms_error = Vector3d::Zero();  // after the transient
-  double rms_force = 0, max_force = 0, max_force_after = 0, chatter = 0;
-  sim::IdaStatistics ida{};
-  double wall_us_per_sample = 0;  // [µs] controller + IDA per control sample
+  analysis::MetricSet metrics;
   std::vector<Vector3d> test_point_errors;  // square only: measured − desired, mean over laps
 };
 
@@ -144,9 +133,40 @@ class TestPointRecorder {
   Vector3d q_prev_ = Vector3d::Zero();
 };
 
+/// What one CSV row shows besides the loop sample: computed once per sample in the observer.
+template <class Sample>
+struct PkmRow {
+  const Sample& sample;
+  Vector3d generalized_force;  // τ = B(q) F, what the held slider forces apply now
+  Vector3d sliding;            // the law's sliding variables s1..s3
+};
+
+/// The PKM CSV (docs/examples.md, "PKM CSV columns"), each column declared once with what it
+/// reads: the pose q = [y, z, β], q̇, the reference the controller followed, the held slider
+/// forces F1..F4, τ = B(q) F and the sliding variables.
+template <class Sample>
+io::SampleSchema<PkmRow<Sample>> pkm_csv_schema() {
+  using Row = PkmRow<Sample>;
+  io::SampleSchema<Row> c;
+  const char* axes[] = {"y", "z", "beta"};
+  auto per_axis = [&](const char* prefix, const char* suffix, auto read) {
+    for (int i = 0; i < 3; ++i) {
+      c.add(std::string(prefix) + axes[i] + suffix, [read, i](const Row& r) { return read(r, i); });
+    }
+  };
+  c.add("t", [](const Row& r) { return r.sample.t; });
+  per_axis("", "", [](const Row& r, int i) { return r.sample.q[i]; });
+  per_axis("d", "", [](const Row& r, int i) { return r.sample.v[i]; });
+  per_axis("", "_d", [](const Row& r, int i) { return r.sample.reference.position[i]; });
+  c.add_indexed("F", 4, "", [](const Row& r, int i) { return r.sample.u[i]; });
+  c.add_indexed("tau", 3, "", [](const Row& r, int i) { return r.generalized_force[i]; });
+  c.add_indexed("s", 3, "", [](const Row& r, int i) { return r.sliding[i]; });
+  return c;
+}
+
 template <class Controller>
-Metrics run(const std::string& name, const Controller& controller, const Model& plant, const TaskPath& path,
-            const Vector3d& q0, const Options& o, double duration) {
+Run run(const std::string& name, const Controller& controller, const Model& plant, const TaskPath& path,
+        const Vector3d& q0, const Options& o, double duration) {
   sim::LoopSettings s;
   s.duration = duration;
   s.sample_period = o.sample_period;
@@ -159,76 +179,34 @@ Metrics run(const std::string& name, const Controller& controller, const Model& 
   sim::Disturbances<3> d;
   if (o.noise > 0.0) d.noise = WhiteNoise<3>(Vector3d::Constant(o.noise), o.seed);
 
+  using Sample = typename sim::ClosedLoop<Model, Controller, TaskPath>::Sample;
   const std::string file = (std::filesystem::path(o.out) / ("pkm_compare_" + name + ".csv")).string();
-  io::CsvWriter csv(file, {"t", "y", "z", "beta", "dy", "dz", "dbeta", "y_d", "z_d", "beta_d", "F1", "F2", "F3", "F4",
-                           "tau1", "tau2", "tau3", "s1", "s2", "s3"});
-  AxisStats errors;
-  sim::RmsMax force, force_after;
-  sim::TotalVariation<4> tv;
+  io::SampleCsvWriter<PkmRow<Sample>> csv(file, pkm_csv_schema<Sample>());
+  analysis::SliderPkmTrackingMetrics tracking({.start_time = 0.0, .transient = o.transient});
   TestPointRecorder points(path.square ? &*path.square : nullptr, duration);
-  const sim::LoopResult result = sim::simulate(plant, controller, path, q0, Vector3d::Zero(), d, s, [&](const auto& smp) {
-    const trajectories::TaskSample& r = smp.reference;  // the sample the controller followed
-    const auto terms =
-        controller.terms(smp.t, typename Controller::Measurement{smp.q, smp.v, {}}, smp.controller_state, r);
-    const Vector3d tau = plant.input_matrix(smp.q) * smp.u;  // the generalized force the held F applies now
-    if (smp.t >= o.transient - 1e-12) {
-      errors.add((r.position - smp.q).cwiseAbs());
-      for (int i = 0; i < 4; ++i) force_after.add(smp.u[i]);
-    }
-    for (int i = 0; i < 4; ++i) force.add(smp.u[i]);
-    tv.add(smp.t, smp.u);
+  const sim::LoopResult result = sim::simulate(plant, controller, path, q0, Vector3d::Zero(), d, s, [&](const Sample& smp) {
+    tracking.add(smp);  // with the reference sample the controller followed
     points.add(smp.t, smp.q);
-    csv.write_row({smp.t, smp.q[0], smp.q[1], smp.q[2], smp.v[0], smp.v[1], smp.v[2], r.position[0], r.position[1],
-                   r.position[2], smp.u[0], smp.u[1], smp.u[2], smp.u[3], tau[0], tau[1], tau[2], terms.sliding[0],
-                   terms.sliding[1], terms.sliding[2]});
+    const auto terms = controller.terms(smp.t, typename Controller::Measurement{smp.q, smp.v, {}}, smp.controller_state,
+                                        smp.reference);
+    csv.write(PkmRow<Sample>{smp, plant.input_matrix(smp.q) * smp.u, terms.sliding});
   });
   csv.commit();
-  Metrics m;
-  m.name = name;
-  m.max_error = errors.max();
-  m.rms_error = errors.rms();
-  m.rms_force = force.rms();
-  m.max_force = force.max();
-  m.max_force_after = force_after.max();
-  m.chatter = tv.per_second();
-  m.ida = result.ida;
-  m.wall_us_per_sample = result.microseconds_per_sample();
-  m.test_point_errors = points.mean_errors();
-  return m;
+  Run r{name, tracking.metrics(), points.mean_errors()};
+  sim::append_loop_metrics(r.metrics, result);
+  return r;
 }
 
-/// docs/examples.md, "Metrics": errors after --transient, forces over the whole run unless
-/// "after_transient", IDA counters as integers, then the wall time per control sample.
-const std::vector<examples::MetricColumn>& metric_columns() {
-  static const std::vector<examples::MetricColumn> columns = [] {
-    std::vector<examples::MetricColumn> c = {
-        {"max_error_y_m"},      {"max_error_z_m"},      {"max_error_beta_rad"},
-        {"rms_error_y_m"},      {"rms_error_z_m"},      {"rms_error_beta_rad"},
-        {"rms_slider_force_N"}, {"max_slider_force_N"}, {"max_slider_force_after_transient_N"},
-        {"chattering_index_N_per_s"}};
-    for (examples::MetricColumn& ida : examples::ida_counter_columns(false)) c.push_back(std::move(ida));
-    c.push_back({examples::kWallTimeMetric});
-    return c;
-  }();
-  return columns;
-}
-
-std::vector<double> metric_values(const Metrics& r) {
-  return {r.max_error[0], r.max_error[1], r.max_error[2], r.rms_error[0], r.rms_error[1], r.rms_error[2],
-          r.rms_force, r.max_force, r.max_force_after, r.chatter, double(r.ida.steps),
-          double(r.ida.residual_evaluations), double(r.ida.jacobian_evaluations), double(r.ida.error_test_failures),
-          r.wall_us_per_sample};
-}
-
-/// One column (CSV row) per controller.
-examples::MetricsTable metrics_table(const std::vector<Metrics>& runs) {
-  examples::MetricsTable table(metric_columns());
-  for (const Metrics& r : runs) table.add_run(r.name, metric_values(r));
+/// One column (CSV row) per controller: analysis::SliderPkmTrackingMetrics, then the loop's
+/// metrics (docs/examples.md, "Metrics").
+io::MetricsTable metrics_table(const std::vector<Run>& runs) {
+  io::MetricsTable table("controller");
+  for (const Run& r : runs) table.add_run(r.name, r.metrics);
   return table;
 }
 
 /// Errors (measured − desired) at the 16 test points in the paper's units, beside Table 1.
-void print_test_points(const PkmSquare& square, const std::vector<Metrics>& runs) {
+void print_test_points(const PkmSquare& square, const std::vector<Run>& runs) {
   std::cout << "\nErrors at the Niu2015 Table 1 test points, measured - desired (mean over laps), y and z in mm, "
                "beta in deg\n";
   std::cout << std::left << std::setw(6) << "point";
@@ -328,7 +306,7 @@ void run_all(const Options& o) {
             << ", k = " << g.k[0] << ", compensator acceleration input: " << o.acceleration
             << "\ndisturbance sigma = " << o.noise << " (seed " << o.seed << "), plant inertia x " << 1.0 + o.mismatch
             << ", rtol " << o.rtol << "; errors 'after' are over t >= " << o.transient << " s\n\n";
-  std::vector<Metrics> runs;
+  std::vector<Run> runs;
   runs.push_back(run("dntsmc_rbf", DecoupledNtsmc<RbfCompensation>(model, rbf, g), plant, path, q0, o, duration));
   runs.push_back(
       run("dntsmc_none", DecoupledNtsmc<NoCompensation>(model, NoCompensation{}, g), plant, path, q0, o, duration));
@@ -339,7 +317,7 @@ void run_all(const Options& o) {
   }
   metrics_table(runs).print(std::cout, 38, 16);
   if (path.square) print_test_points(*path.square, runs);
-  metrics_table(runs).write_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string(), "controller");
+  metrics_table(runs).write_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string());
   std::cout << "\nwrote " << o.out << "/pkm_compare_{dntsmc_rbf,dntsmc_none,smc_rbf," << (o.adapt_rate > 0.0 ? "dntsmc_adaptive," : "")
             << "metrics}.csv\n";
 }

@@ -16,13 +16,14 @@
 #include <vector>
 
 #include "common/cli.hpp"
-#include "common/metrics_table.hpp"
 #include "common/program.hpp"
+#include "daectl/analysis/delta_tracking_metrics.hpp"
+#include "daectl/io/metrics_table.hpp"
 #include "daectl/io/sample_schema.hpp"
 #include "daectl/models/delta_kinematics.hpp"
 #include "daectl/models/delta_robot.hpp"
 #include "daectl/sim/closed_loop.hpp"
-#include "daectl/sim/metrics.hpp"
+#include "daectl/sim/loop_metrics.hpp"
 #include "daectl/trajectories/cartesian_path.hpp"
 #include "daectl/trajectories/delta_joint_reference.hpp"
 
@@ -203,112 +204,44 @@ io::SampleSchema<Sample> delta_csv_schema(double torque_limit) {
   return c;
 }
 
-struct DeltaMetrics {
+/// One run's name (the metrics table's column, the CSV's `controller` cell) and its metrics.
+struct DeltaRun {
   std::string controller;
-  double rms_joint_error = 0, max_joint_error = 0;          // after the transient [rad]
-  double max_joint_error_total = 0;                         // whole run [rad]
-  double rms_cartesian_error = 0, max_cartesian_error = 0;  // after the transient [m]
-  double settling_time = 0;                                 // [s], NaN if never settled
-  double rms_torque = 0, max_torque = 0;                    // [N m]
-  double chattering_index = 0;                              // Σ|Δu|₁ per second [N m/s]
-  double max_constraint_residual = 0;                       // [m]
-  sim::IdaStatistics ida{};
-  long samples = 0;
-  double wall_us_per_sample = 0;                            // [µs] controller + IDA per control sample
+  analysis::MetricSet metrics;
 };
 
-/// Runs one controller on the scenario, writes `<out>/<file_stem>.csv` and returns the metrics.
-/// Throws on failure; the CSV then stays as `<file>.csv.partial`.
+/// Runs one controller on the scenario, writes `<out>/<file_stem>.csv` and returns the metrics
+/// (analysis::DeltaTrackingMetrics, then sim::append_loop_metrics). Throws on failure; the CSV
+/// then stays as `<file>.csv.partial`.
 template <class Controller>
-DeltaMetrics run_delta(const std::string& name, const std::string& file_stem, const Controller& controller,
-                       const DeltaSetup& setup, const DeltaOptions& o) {
+DeltaRun run_delta(const std::string& name, const std::string& file_stem, const Controller& controller,
+                   const DeltaSetup& setup, const DeltaOptions& o) {
   using Sample = typename sim::ClosedLoop<models::DeltaRobotd, Controller, DeltaReference>::Sample;
   const std::string path = (std::filesystem::path(o.out) / (file_stem + ".csv")).string();
   io::SampleCsvWriter<Sample> csv(path, delta_csv_schema<Sample>(o.torque_limit));
   const sim::LoopSettings settings = o.loop_settings();
-  const double t_transient = settings.start_time + o.transient;
-  sim::RmsMax joint_after, cart_after, joint_all, torque;
-  sim::SettlingTime settling(o.settle_band, settings.start_time);
-  sim::TotalVariation<3> variation;
-
+  analysis::DeltaTrackingMetrics tracking({.start_time = settings.start_time,
+                                           .transient = o.transient,
+                                           .settle_band = o.settle_band,
+                                           .sample_period = o.sample_period});
   auto observer = [&](const Sample& s) {
-    const trajectories::JointReference& ref = s.reference;  // the sample the controller followed
-    const Vector3d joint_error = s.q.template head<3>() - ref.position;
-    const Vector3d cart_error = s.q.template tail<3>() - ref.cartesian.position;
-    const double ej = joint_error.cwiseAbs().maxCoeff();
-    joint_all.add(ej);
-    settling.add(s.t, ej, s.t + o.sample_period);
-    if (s.t >= t_transient - 1e-12) {
-      for (int i = 0; i < 3; ++i) joint_after.add(joint_error(i));
-      cart_after.add(cart_error.norm());
-    }
-    for (int i = 0; i < 3; ++i) torque.add(s.u(i));
-    variation.add(s.t, s.u);
+    tracking.add(s);  // with the reference sample the controller followed
     const bool last = s.t >= settings.start_time + o.duration - 0.5 * o.sample_period;
     if (static_cast<std::uint64_t>(s.index) % o.output_every == 0 || last) csv.write(s);
   };
-
   const sim::LoopResult result =
       sim::simulate(setup.plant, controller, setup.reference, setup.s0, Vector<double, 6>::Zero(), o.disturbances(),
                     settings, observer);
   csv.commit();
-
-  DeltaMetrics m;
-  m.controller = name;
-  m.rms_joint_error = joint_after.rms();
-  m.max_joint_error = joint_after.max();
-  m.max_joint_error_total = joint_all.max();
-  m.rms_cartesian_error = cart_after.rms();
-  m.max_cartesian_error = cart_after.max();
-  m.settling_time = settling.time();
-  m.rms_torque = torque.rms();
-  m.max_torque = torque.max();
-  m.chattering_index = variation.per_second();
-  m.max_constraint_residual = result.max_constraint_residual;
-  m.ida = result.ida;
-  m.samples = result.samples;
-  m.wall_us_per_sample = result.microseconds_per_sample();
-  return m;
-}
-
-inline const std::vector<MetricColumn>& delta_metric_columns() {
-  static const std::vector<MetricColumn> columns = [] {
-    std::vector<MetricColumn> c = {{"rms_joint_error_rad"},     {"max_joint_error_rad"},     {"max_joint_error_total_rad"},
-                                   {"rms_cartesian_error_m"},   {"max_cartesian_error_m"},   {"settling_time_s"},
-                                   {"rms_torque_Nm"},           {"max_torque_Nm"},           {"chattering_index_Nm_per_s"},
-                                   {"max_constraint_residual_m"}};
-    for (MetricColumn& ida : ida_counter_columns(true)) c.push_back(std::move(ida));
-    c.push_back({"samples", MetricKind::kCount});
-    c.push_back({kWallTimeMetric});
-    return c;
-  }();
-  return columns;
-}
-
-inline std::vector<double> delta_metric_values(const DeltaMetrics& m) {
-  return {m.rms_joint_error,
-          m.max_joint_error,
-          m.max_joint_error_total,
-          m.rms_cartesian_error,
-          m.max_cartesian_error,
-          m.settling_time,
-          m.rms_torque,
-          m.max_torque,
-          m.chattering_index,
-          m.max_constraint_residual,
-          static_cast<double>(m.ida.steps),
-          static_cast<double>(m.ida.residual_evaluations),
-          static_cast<double>(m.ida.jacobian_evaluations),
-          static_cast<double>(m.ida.error_test_failures),
-          static_cast<double>(m.ida.nonlinear_convergence_failures),
-          static_cast<double>(m.samples),
-          m.wall_us_per_sample};
+  analysis::MetricSet metrics = tracking.metrics();
+  sim::append_loop_metrics(metrics, result);
+  return {name, std::move(metrics)};
 }
 
 /// The metrics of the runs, one column (CSV row) per controller.
-inline MetricsTable delta_metrics_table(const std::vector<DeltaMetrics>& runs) {
-  MetricsTable table(delta_metric_columns());
-  for (const DeltaMetrics& run : runs) table.add_run(run.controller, delta_metric_values(run));
+inline io::MetricsTable delta_metrics_table(const std::vector<DeltaRun>& runs) {
+  io::MetricsTable table("controller");
+  for (const DeltaRun& run : runs) table.add_run(run.controller, run.metrics);
   return table;
 }
 
@@ -319,7 +252,7 @@ inline std::string format_number(double v) {
 }
 
 /// Table with one column per controller.
-inline void print_delta_table(std::ostream& os, const std::vector<DeltaMetrics>& runs, const DeltaOptions& o) {
+inline void print_delta_table(std::ostream& os, const std::vector<DeltaRun>& runs, const DeltaOptions& o) {
   os << "Delta robot, " << o.trajectory << ", " << o.duration << " s, Ts = " << o.sample_period * 1e3 << " ms ("
      << o.mode << ", " << o.restart << "), noise sigma = " << o.noise << " N m" << (o.sinusoid ? " + sinusoid" : "")
      << ", seed " << o.seed << ", mismatch " << o.mismatch << ", start " << o.start
@@ -329,8 +262,8 @@ inline void print_delta_table(std::ostream& os, const std::vector<DeltaMetrics>&
 }
 
 /// Metrics as CSV: a `controller` column (the controller's name) then the metrics.
-inline void write_delta_metrics_csv(const std::string& path, const std::vector<DeltaMetrics>& runs) {
-  delta_metrics_table(runs).write_csv(path, "controller");
+inline void write_delta_metrics_csv(const std::string& path, const std::vector<DeltaRun>& runs) {
+  delta_metrics_table(runs).write_csv(path);
 }
 
 }  // namespace daectl::examples

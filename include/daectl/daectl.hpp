@@ -8,5 +8,6 @@
 #include "daectl/models.hpp"
 #include "daectl/trajectories.hpp"
 #include "daectl/approximation.hpp"
+#include "daectl/analysis.hpp"
 #include "daectl/controllers.hpp"
 #include "daectl/io.hpp"

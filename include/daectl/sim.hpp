@@ -8,4 +8,4 @@
 #include "daectl/sim/consistent_ic.hpp"
 #include "daectl/sim/ggl_system.hpp"
 #include "daectl/sim/ida_stepper.hpp"
-#include "daectl/sim/metrics.hpp"
+#include "daectl/sim/loop_metrics.hpp"

@@ -1,6 +1,6 @@
 // CSV writer (never a silently truncated file), the per-sample schema (header and rows from one
-// list), disturbances (seeded, held, smooth) and the
-// metric accumulators of the examples.
+// list), disturbances (seeded, held, smooth), the metric accumulators, the named metric set, the
+// metrics table, and the tracking-metric recorders of the three robots on hand-computed inputs.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,10 +11,15 @@
 #include <sstream>
 #include <string>
 
-#include "daectl/io/csv_writer.hpp"
-#include "daectl/io/sample_schema.hpp"
+#include "daectl/analysis/accumulators.hpp"
+#include "daectl/analysis/delta_tracking_metrics.hpp"
+#include "daectl/analysis/force_position_tracking_metrics.hpp"
+#include "daectl/analysis/metric_set.hpp"
+#include "daectl/analysis/slider_pkm_tracking_metrics.hpp"
 #include "daectl/core/disturbance.hpp"
-#include "daectl/sim/metrics.hpp"
+#include "daectl/io/csv_writer.hpp"
+#include "daectl/io/metrics_table.hpp"
+#include "daectl/io/sample_schema.hpp"
 #include "tests/support/eigen_testing.hpp"
 
 namespace {
@@ -164,28 +169,159 @@ TEST(SinusoidalDisturbance, SumsItsTerms) {
 }
 
 TEST(Metrics, RmsMaxSettlingAndTotalVariation) {
-  daectl::sim::RmsMax r;
+  daectl::analysis::RmsMax r;
   EXPECT_TRUE(std::isnan(r.rms()) && std::isnan(r.max())) << "an empty window has no value, not 0";
   r.add(3.0);
   r.add(-4.0);
   EXPECT_DOUBLE_EQ(r.rms(), std::sqrt(12.5));
   EXPECT_DOUBLE_EQ(r.max(), 4.0);
 
-  daectl::sim::SettlingTime s(0.1, 0.0);
+  daectl::analysis::SettlingTime s(0.1, 0.0);
   const double errors[] = {1.0, 0.5, 0.05, 0.2, 0.05, 0.01};
   for (int k = 0; k < 6; ++k) s.add(0.1 * k, errors[k], 0.1 * (k + 1));
   EXPECT_DOUBLE_EQ(s.time(), 0.4) << "last violation at t = 0.3, inside the band from 0.4 on";
-  daectl::sim::SettlingTime never(0.1, 0.0);
+  daectl::analysis::SettlingTime never(0.1, 0.0);
   never.add(0.0, 0.05, 0.1);
   never.add(0.1, 1.0, 0.2);
   EXPECT_TRUE(std::isnan(never.time()));
 
-  daectl::sim::TotalVariation<2> tv;
+  daectl::analysis::TotalVariation<2> tv;
   tv.add(0.0, daectl::Vector<double, 2>(0.0, 0.0));
   tv.add(0.5, daectl::Vector<double, 2>(1.0, -1.0));
   tv.add(1.0, daectl::Vector<double, 2>(0.0, -1.0));
   EXPECT_DOUBLE_EQ(tv.total(), 3.0);
   EXPECT_DOUBLE_EQ(tv.per_second(), 3.0);
+}
+
+TEST(MetricSet, KeepsOrderAndRefusesMalformedOrRepeatedNames) {
+  using daectl::analysis::MetricKind;
+  daectl::analysis::MetricSet m;
+  m.add("rms_error_m", 0.25).add("ida_steps", 12, MetricKind::kCount);
+  EXPECT_EQ(m.names(), (std::vector<std::string>{"rms_error_m", "ida_steps"}));
+  EXPECT_DOUBLE_EQ(m.at("rms_error_m"), 0.25);
+  EXPECT_EQ(m[1].kind, MetricKind::kCount);
+  EXPECT_FALSE(m.find("max_torque_Nm").has_value());
+  try {
+    (void)m.at("max_torque_Nm");
+    ADD_FAILURE() << "at() of a missing metric must throw";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("'max_torque_Nm'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(m.add("rms_error_m", 1.0), std::invalid_argument) << "repeated name";
+  for (const char* bad : {"", "Rms", "1st", "rms error", "rms,error", "rms-error"}) {
+    EXPECT_THROW(m.add(bad, 1.0), std::invalid_argument) << "'" << bad << "'";
+  }
+  daectl::analysis::MetricSet tail;
+  tail.add("samples", 3, MetricKind::kCount);
+  m.append(tail);
+  EXPECT_EQ(m.size(), 3u);
+  EXPECT_THROW(m.append(tail), std::invalid_argument) << "append applies the same checks";
+}
+
+TEST(MetricsTable, OneCsvRowPerRunCountsAsIntegersAndTheSameMetricsInEveryRun) {
+  using daectl::analysis::MetricKind;
+  daectl::analysis::MetricSet a, b, other;
+  a.add("rms_error_m", 0.1).add("ida_steps", 1842, MetricKind::kCount).add("settling_time_s", std::nan(""));
+  b.add("rms_error_m", 0.2).add("ida_steps", 2.5, MetricKind::kCount).add("settling_time_s", 1.0);
+  other.add("ida_steps", 1, MetricKind::kCount).add("rms_error_m", 0.1).add("settling_time_s", 1.0);
+  daectl::io::MetricsTable table("controller");
+  table.add_run("smc", a);
+  table.add_run("dntsmc", b);
+  EXPECT_EQ(table.csv_text(),
+            "controller,rms_error_m,ida_steps,settling_time_s\n"
+            "smc,0.10000000000000001,1842,nan\n"
+            "dntsmc,0.20000000000000001,2.5,1\n")
+      << "a non-integral count is written as a real, never rounded away";
+  try {
+    table.add_run("swapped", other);
+    ADD_FAILURE() << "a run with other metrics must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("run 'swapped' reports 3 metrics (ida_steps, rms_error_m"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(table.add_run("a,b", a), std::invalid_argument);
+  EXPECT_THROW(daectl::io::MetricsTable("run name"), std::invalid_argument);
+
+  std::ostringstream printed;
+  table.print(printed, 18, 8);
+  EXPECT_NE(printed.str().find("ida_steps             1842     2.5"), std::string::npos) << printed.str();
+
+  const fs::path dir = fs::temp_directory_path() / "daectl_metrics_table_test";
+  fs::create_directories(dir);
+  const fs::path file = dir / "metrics.csv";
+  table.write_csv(file.string());
+  EXPECT_EQ(read_file(file), table.csv_text());
+  EXPECT_FALSE(fs::exists(dir / "metrics.csv.partial"));
+  fs::remove_all(dir);
+}
+
+TEST(TrackingMetrics, DeltaRecorderOnHandComputedSamples) {
+  using daectl::Vector3d;
+  daectl::analysis::DeltaTrackingMetrics m(
+      {.start_time = 0.0, .transient = 1.0, .settle_band = 0.1, .sample_period = 0.5});
+  const Vector3d zero = Vector3d::Zero();
+  // t = 0: joint error (0.3, 0, 0); t = 0.5: (0, -0.2, 0); t = 1 - 1e-13 (counts as the
+  // transient's end): (0.05, 0, 0), Cartesian error (0, 0.3, 0.4); t = 1.5: (0, 0, 0.05).
+  m.add(0.0, Vector3d(0.3, 0, 0), zero, zero, zero, Vector3d(1, 0, 0));
+  m.add(0.5, Vector3d(0, -0.2, 0), zero, zero, zero, Vector3d(1, 2, 0));
+  m.add(1.0 - 1e-13, Vector3d(0.05, 0, 0), zero, Vector3d(0, 0.3, 0.4), zero, Vector3d(1, 2, -2));
+  m.add(1.5, zero, Vector3d(0, 0, -0.05), zero, zero, Vector3d(1, 2, -2));
+  const daectl::analysis::MetricSet r = m.metrics();
+  EXPECT_DOUBLE_EQ(r.at("rms_joint_error_rad"), std::sqrt((0.05 * 0.05 + 0.05 * 0.05) / 6.0));
+  EXPECT_DOUBLE_EQ(r.at("max_joint_error_rad"), 0.05);
+  EXPECT_DOUBLE_EQ(r.at("max_joint_error_total_rad"), 0.3);
+  EXPECT_DOUBLE_EQ(r.at("rms_cartesian_error_m"), std::sqrt(0.25 / 2.0));
+  EXPECT_DOUBLE_EQ(r.at("max_cartesian_error_m"), 0.5);
+  EXPECT_DOUBLE_EQ(r.at("settling_time_s"), 1.0) << "last sample outside 0.1 rad at t = 0.5";
+  EXPECT_DOUBLE_EQ(r.at("max_torque_Nm"), 2.0);
+  EXPECT_DOUBLE_EQ(r.at("rms_torque_Nm"), std::sqrt((1 + 5 + 9 + 9) / 12.0));
+  EXPECT_DOUBLE_EQ(r.at("chattering_index_Nm_per_s"), (2.0 + 2.0) / 1.5);
+  EXPECT_THROW(daectl::analysis::DeltaTrackingMetrics({.settle_band = 0.0}), std::invalid_argument);
+}
+
+TEST(TrackingMetrics, SliderPkmRecorderOnHandComputedSamples) {
+  using daectl::Vector3d;
+  daectl::analysis::SliderPkmTrackingMetrics m({.start_time = 0.0, .transient = 1.0});
+  const daectl::Vector<double, 4> f0(10, 0, 0, 0), f1(10, -30, 0, 0);
+  m.add(0.0, Vector3d(1, 1, 1), Vector3d::Zero(), f0);   // before the transient: forces only
+  m.add(1.0, Vector3d(0.001, -0.002, 0.01), Vector3d::Zero(), f1);
+  m.add(2.0, Vector3d(0.003, 0.0, 0.0), Vector3d::Zero(), f0);
+  const daectl::analysis::MetricSet r = m.metrics();
+  EXPECT_DOUBLE_EQ(r.at("max_error_y_m"), 0.003);
+  EXPECT_DOUBLE_EQ(r.at("max_error_z_m"), 0.002);
+  EXPECT_DOUBLE_EQ(r.at("max_error_beta_rad"), 0.01);
+  EXPECT_DOUBLE_EQ(r.at("rms_error_y_m"), std::sqrt((1e-6 + 9e-6) / 2.0));
+  EXPECT_DOUBLE_EQ(r.at("max_slider_force_N"), 30.0);
+  EXPECT_DOUBLE_EQ(r.at("max_slider_force_after_transient_N"), 30.0);
+  EXPECT_DOUBLE_EQ(r.at("rms_slider_force_N"), std::sqrt((100.0 + 100.0 + 900.0 + 100.0) / 12.0));
+  EXPECT_DOUBLE_EQ(r.at("chattering_index_N_per_s"), 60.0 / 2.0);
+  EXPECT_THROW(daectl::analysis::SliderPkmTrackingMetrics({.transient = -1.0}), std::invalid_argument);
+}
+
+TEST(TrackingMetrics, ForcePositionRecorderOnHandComputedSamples) {
+  using V2 = daectl::Vector<double, 2>;
+  daectl::analysis::ForcePositionTrackingMetrics<2> m(
+      {.start_time = 0.0, .transient = 2.0, .torque_jump_from = 1.0, .settle_band = 1e-3, .sample_period = 1.0});
+  m.add(0.0, V2(1, 0), V2(0, 0), 5.0, 0.0, V2(0, 0));       // errors not yet counted, no jump yet
+  m.add(1.0, V2(0, 0), V2(0, 0), 1.0, 0.0, V2(4, -1));      // jump 4 counts from t = 1
+  m.add(2.0, V2(0.003, 0.004), V2(0, 0), -2.0, 0.0, V2(3, -1));
+  m.add(3.0, V2(0, 0), V2(0, 0), 1.0, 0.0, V2(3, -1));
+  const daectl::analysis::MetricSet r = m.metrics();
+  EXPECT_DOUBLE_EQ(r.at("max_cartesian_error_m"), 0.005);
+  EXPECT_DOUBLE_EQ(r.at("rms_cartesian_error_m"), std::sqrt(0.005 * 0.005 / 2.0));
+  EXPECT_DOUBLE_EQ(r.at("max_force_error_Nm2"), 2.0);
+  EXPECT_DOUBLE_EQ(r.at("rms_force_error_Nm2"), std::sqrt(5.0 / 2.0));
+  EXPECT_DOUBLE_EQ(r.at("settling_time_s"), 3.0) << "outside 1e-3 m at t = 2";
+  EXPECT_DOUBLE_EQ(r.at("max_torque_jump_Nm"), 4.0);
+  EXPECT_DOUBLE_EQ(r.at("max_torque_Nm"), 4.0);
+  EXPECT_DOUBLE_EQ(r.at("chattering_index_Nm_per_s"), (5.0 + 1.0) / 3.0);
+  try {
+    daectl::analysis::ForcePositionTrackingMetrics<2> bad({.sample_period = -1.0});
+    ADD_FAILURE() << "a negative sample period must be refused";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ForcePositionTrackingMetricSettings.sample_period = -1"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

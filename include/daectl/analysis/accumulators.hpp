@@ -1,6 +1,7 @@
 #pragma once
 /// \file
-/// Accumulators for closed-loop metrics (docs/examples.md, section "Metrics", defines each one).
+/// Running accumulators from which the closed-loop metrics are computed (docs/examples.md,
+/// section "Metrics", defines each metric; the recorders in this folder combine them).
 ///
 /// - `RmsMax`: root-mean-square and maximum of |x| over the accepted samples (NaN if none).
 /// - `SettlingTime`: the first time after which a signal stays inside a band until the end
@@ -15,7 +16,7 @@
 
 #include "daectl/core/types.hpp"
 
-namespace daectl::sim {
+namespace daectl::analysis {
 
 class RmsMax {
  public:
@@ -93,4 +94,4 @@ class TotalVariation {
   long count_ = 0;
 };
 
-}  // namespace daectl::sim
+}  // namespace daectl::analysis
