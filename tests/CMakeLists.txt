@@ -217,15 +217,22 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
   daectl_add_metrics_regression(delta_compare_metrics EXAMPLE delta_compare ARGS "--duration;2" REFERENCE delta_compare_metrics.csv
     COMPARE_ARGS "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
 
+  # The single-controller programs run the same scenario: their metrics are delta_compare's rows
+  # (tests/data/delta_{backstepping,dsc_smc}_metrics.csv hold those rows), within the same tolerances.
+  foreach(_single delta_backstepping delta_dsc_smc)
+    daectl_add_metrics_regression(${_single}_metrics EXAMPLE ${_single} ARGS "--duration;2" REFERENCE ${_single}_metrics.csv
+      COMPARE_ARGS "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
+  endforeach()
+
   # pkm_compare over 2 s of the circle (seeded held disturbance, 1 kHz) against
   # tests/data/pkm_compare_metrics.csv: the same tolerances as delta_compare (the metrics are
   # bit-identical between -O1 and -O2 builds here; the SMC's sgn switching makes its chattering
   # and IDA counters the most rounding-sensitive), wall time ignored.
   daectl_add_metrics_regression(pkm_compare_metrics EXAMPLE pkm_compare ARGS "--duration;2" REFERENCE pkm_compare_metrics.csv
-    COMPARE_ARGS "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--ignore;wall_us_per_sample")
+    COMPARE_ARGS "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
   # One lap of the experiment's square (Table 1 path), from the path's start at rest.
   daectl_add_metrics_regression(pkm_compare_square_metrics EXAMPLE pkm_compare ARGS "--path;square;--laps;1;--transient;0" REFERENCE pkm_compare_square_metrics.csv
-    COMPARE_ARGS "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--ignore;wall_us_per_sample")
+    COMPARE_ARGS "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
   add_test(NAME regression.pkm_compare_network_roundtrip
     COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:pkm_compare> -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
             -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_network
@@ -256,9 +263,9 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
   # under a 1e-4 relative change of rtol while its metrics agree to 1e-6, so they are not compared.
   set(_arm_tols "--default;1e-5:0;--tol;max_cartesian_error_m=1e-4:1e-9;--tol;rms_cartesian_error_m=1e-4:1e-9;--tol;max_force_error_Nm2=1e-4:1e-5;--tol;rms_force_error_Nm2=1e-4:1e-5;--tol;settling_time_s=0:0.0021;--tol;max_torque_jump_Nm=0:4e-4;--tol;max_constraint_residual_m=0:1e-9;--ignore;wall_us_per_sample")
   daectl_add_metrics_regression(arm_force_position_sampled_metrics EXAMPLE arm_force_position ARGS "--duration;3;--variants;sampled,sampled_pert" REFERENCE arm_force_position_sampled_metrics.csv
-    COMPARE_ARGS "${_arm_tols};--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:200;--at-most;ida_error_test_failures=0.25:20")
+    COMPARE_ARGS "${_arm_tols};--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:200;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20")
   daectl_add_metrics_regression(arm_force_position_continuous_metrics EXAMPLE arm_force_position ARGS "--duration;3;--variants;continuous,continuous_pert" REFERENCE arm_force_position_continuous_metrics.csv
-    COMPARE_ARGS "${_arm_tols};--ignore;ida_steps;--ignore;ida_residual_evals;--ignore;ida_jacobian_evals;--ignore;ida_error_test_failures")
+    COMPARE_ARGS "${_arm_tols};--ignore;ida_steps;--ignore;ida_residual_evals;--ignore;ida_jacobian_evals;--ignore;ida_error_test_failures;--ignore;ida_convergence_failures")
 
   set(_expect_exit "${CMAKE_CURRENT_SOURCE_DIR}/regression/expect_exit.cmake")
   foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position pkm_compare)
