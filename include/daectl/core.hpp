@@ -4,6 +4,7 @@
 /// One include for users who want the whole part; each header also stands alone.
 /// (tests/tools/check_umbrella_headers.cmake keeps this list complete.)
 
+#include "daectl/core/adjugate3.hpp"
 #include "daectl/core/bound_reference.hpp"
 #include "daectl/core/constrained_model.hpp"
 #include "daectl/core/controller.hpp"

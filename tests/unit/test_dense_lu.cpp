@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "daectl/core/adjugate3.hpp"
 #include "daectl/core/dense_lu.hpp"
 #include "daectl/sim/consistent_ic.hpp"
 
@@ -101,6 +102,19 @@ TEST(RankDeficiencyDetail, TreatsRowsWithinTheThresholdAsDependent) {
   EXPECT_NE(daectl::sim::detail::rank_deficiency_detail(g).find("rank 1 of 2"), std::string::npos);
   g(1, 2) = 3.0 + 1e-6;
   EXPECT_EQ(daectl::sim::detail::rank_deficiency_detail(g), "");
+}
+
+TEST(Adjugate3, TimesTheMatrixIsTheDeterminantTimesIdentity) {
+  Eigen::Matrix3d m;
+  m << 2.0, -1.0, 0.5, 0.3, 4.0, -2.0, 1.5, 0.7, 3.0;
+  const Eigen::Matrix3d adj = daectl::adjugate3(m);
+  const double det = daectl::determinant_from_adjugate3(m, adj);
+  EXPECT_NEAR(det, m.determinant(), 1e-13 * std::abs(m.determinant()));
+  EXPECT_LT((m * adj - det * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((adj * m - det * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-13);
+  Eigen::Matrix3d singular = m;
+  singular.row(2) = singular.row(0) + 2.0 * singular.row(1);
+  EXPECT_NEAR(daectl::determinant_from_adjugate3(singular, daectl::adjugate3(singular)), 0.0, 1e-13);
 }
 
 }  // namespace

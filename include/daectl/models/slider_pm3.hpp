@@ -106,6 +106,7 @@
 #include <string>
 #include <type_traits>
 
+#include "daectl/core/adjugate3.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
@@ -556,18 +557,8 @@ class SliderPm3 {
   /// x = A^{-1} b for a 3x3 matrix, by the adjugate (Scalar-generic, no pivoting needed for the
   /// well-conditioned SPD J^T J away from the singularities).
   static Coordinates solve3(const Matrix3& m, const Coordinates& b) {
-    Matrix3 adj;
-    adj(0, 0) = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-    adj(0, 1) = m(0, 2) * m(2, 1) - m(0, 1) * m(2, 2);
-    adj(0, 2) = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1);
-    adj(1, 0) = m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2);
-    adj(1, 1) = m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0);
-    adj(1, 2) = m(0, 2) * m(1, 0) - m(0, 0) * m(1, 2);
-    adj(2, 0) = m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0);
-    adj(2, 1) = m(0, 1) * m(2, 0) - m(0, 0) * m(2, 1);
-    adj(2, 2) = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-    const Scalar det = m(0, 0) * adj(0, 0) + m(0, 1) * adj(1, 0) + m(0, 2) * adj(2, 0);
-    return (adj * b) / det;
+    const Matrix3 adj = adjugate3(m);
+    return (adj * b) / determinant_from_adjugate3(m, adj);
   }
 
   [[noreturn]] void throw_kinematic_error(const char* where, const Coordinates& q, KinematicStatus st, int leg,

@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "daectl/core/adjugate3.hpp"
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/validation.hpp"
@@ -40,17 +41,8 @@ bool all_finite(const Eigen::MatrixBase<Derived>& m) {
 /// Inverse of a 3x3 matrix by the adjugate; det receives the determinant.
 template <class Scalar>
 Eigen::Matrix<Scalar, 3, 3> inverse3(const Eigen::Matrix<Scalar, 3, 3>& m, Scalar& det) {
-  Eigen::Matrix<Scalar, 3, 3> adj;
-  adj(0, 0) = m(1, 1) * m(2, 2) - m(1, 2) * m(2, 1);
-  adj(0, 1) = m(0, 2) * m(2, 1) - m(0, 1) * m(2, 2);
-  adj(0, 2) = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1);
-  adj(1, 0) = m(1, 2) * m(2, 0) - m(1, 0) * m(2, 2);
-  adj(1, 1) = m(0, 0) * m(2, 2) - m(0, 2) * m(2, 0);
-  adj(1, 2) = m(0, 2) * m(1, 0) - m(0, 0) * m(1, 2);
-  adj(2, 0) = m(1, 0) * m(2, 1) - m(1, 1) * m(2, 0);
-  adj(2, 1) = m(0, 1) * m(2, 0) - m(0, 0) * m(2, 1);
-  adj(2, 2) = m(0, 0) * m(1, 1) - m(0, 1) * m(1, 0);
-  det = m(0, 0) * adj(0, 0) + m(0, 1) * adj(1, 0) + m(0, 2) * adj(2, 0);
+  const Eigen::Matrix<Scalar, 3, 3> adj = adjugate3(m);
+  det = determinant_from_adjugate3(m, adj);
   return adj / det;
 }
 
