@@ -16,6 +16,16 @@ using daectl::Vector;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// The loop logs the terms of any output type with a ControlOutputWithTerms base, also of one
+// derived from it; an output without that base has none.
+struct OutputWithMoreTerms : daectl::ControlOutputWithTerms<2, 3> {
+  double surface_norm = 0.0;
+};
+static_assert(daectl::detail::control_terms_size<daectl::ControlOutputWithTerms<2, 3>>::value == 3);
+static_assert(daectl::detail::control_terms_size<OutputWithMoreTerms>::value == 3);
+static_assert(daectl::detail::control_terms_size<daectl::ControlOutput<2>>::value == 0);
+static_assert(daectl::detail::control_terms_size<double>::value == 0);
+
 TEST(ControlOutput, FromKeepsTheInputOnSuccessBitForBit) {
   const Vector<double, 3> u(0.1, -2.5e-17, 3.0e8);
   const ControlOutput<3> out = ControlOutput<3>::from(ControlStatus::kOk, u);

@@ -89,10 +89,13 @@ struct ControlOutputWithTerms : ControlOutput<NU> {
 };
 
 namespace detail {
-template <class T>
-struct control_terms_size : std::integral_constant<int, 0> {};
+// Overload resolution finds the ControlOutputWithTerms base of an output type (the type itself
+// or any struct derived from it, e.g. one that adds more logged values); anything else has none.
 template <int NU, int NR>
-struct control_terms_size<ControlOutputWithTerms<NU, NR>> : std::integral_constant<int, NR> {};
+std::integral_constant<int, NR> terms_size_of_base(const ControlOutputWithTerms<NU, NR>*);
+std::integral_constant<int, 0> terms_size_of_base(const void*);
+template <class T>
+struct control_terms_size : decltype(terms_size_of_base(static_cast<const T*>(nullptr))) {};
 }  // namespace detail
 
 /// NR of a controller whose `compute` returns `ControlOutputWithTerms<NU, NR>`, else 0.
