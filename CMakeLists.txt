@@ -26,6 +26,7 @@ option(DAECTL_BUILD_EXAMPLES   "Build daectl examples"   ${PROJECT_IS_TOP_LEVEL}
 option(DAECTL_BUILD_BENCHMARKS "Build daectl benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(DAECTL_WERROR           "Treat warnings as errors on daectl's own targets" OFF)
 option(DAECTL_INSTALL          "Generate daectl install rules" ON)
+option(DAECTL_BUILD_HARNESS    "Build the daectl program (scenario files; needs toml++ and CLI11)" ${PROJECT_IS_TOP_LEVEL})
 
 if(PROJECT_IS_TOP_LEVEL)
   get_property(_daectl_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
@@ -184,8 +185,13 @@ if(PROJECT_IS_TOP_LEVEL)
 endif()
 
 # ---------------------------------------------------------------------------------------------
-# Tests, examples, benchmarks
+# The harness (src/: the daectl program and the libraries it is made of; never exported), then
+# tests, examples, benchmarks
 # ---------------------------------------------------------------------------------------------
+if(PROJECT_IS_TOP_LEVEL AND (DAECTL_BUILD_HARNESS OR DAECTL_BUILD_EXAMPLES))
+  add_subdirectory(src)
+endif()
+
 if(PROJECT_IS_TOP_LEVEL AND DAECTL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,47 @@
+# The offline simulation harness beside the header-only library (docs/scenarios.md):
+#
+#   daectl_harness   static library: experiments as plain C++ values, their key tables, run()
+#                    (daectl::sim only: no TOML, no CLI); the Delta example programs use its
+#                    CSV schema, so it is built whenever the examples or the program are
+#   daectl_scenario  static library: TOML scenario files <-> experiments (toml++)
+#   daectl_cli       the `daectl` program (CLI11), installed to bin/
+#
+# None of these is exported: daectl::daectl and daectl::sim pull no TOML or CLI dependency.
+
+add_library(daectl_harness STATIC
+  harness/delta_run.cpp
+  harness/delta_schema.cpp)
+target_include_directories(daectl_harness PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(daectl_harness PUBLIC daectl::sim PRIVATE daectl_warnings)
+
+if(NOT DAECTL_BUILD_HARNESS)
+  return()
+endif()
+
+find_package(tomlplusplus 3 QUIET)
+find_package(CLI11 2 QUIET)
+if(NOT tomlplusplus_FOUND OR NOT CLI11_FOUND)
+  set(_missing "")
+  if(NOT tomlplusplus_FOUND)
+    list(APPEND _missing "toml++ (Debian: libtomlplusplus-dev)")
+  endif()
+  if(NOT CLI11_FOUND)
+    list(APPEND _missing "CLI11 (Debian: libcli11-dev)")
+  endif()
+  string(REPLACE ";" ", " _missing "${_missing}")
+  message(STATUS "daectl: the daectl program is not built: ${_missing} not found. "
+                 "Install libtomlplusplus-dev libcli11-dev (scripts/install-deps.sh does) or set -DDAECTL_BUILD_HARNESS=OFF.")
+  unset(_missing)
+  return()
+endif()
+
+add_library(daectl_scenario STATIC scenario/scenario.cpp)
+target_link_libraries(daectl_scenario PUBLIC daectl_harness PRIVATE tomlplusplus::tomlplusplus daectl_warnings)
+
+add_executable(daectl_cli main.cpp)
+set_target_properties(daectl_cli PROPERTIES OUTPUT_NAME daectl)
+target_link_libraries(daectl_cli PRIVATE daectl_scenario CLI11::CLI11 daectl_warnings)
+
+if(DAECTL_INSTALL)
+  install(TARGETS daectl_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")
+endif()

@@ -1,0 +1,136 @@
+// daectl: runs scenario files (docs/scenarios.md).
+//
+//   daectl run SCENARIO.toml [--set key.path=value]... [--out DIR]
+//   daectl check SCENARIO.toml [--set key.path=value]...
+//   daectl list [--markdown]
+//
+// Exit status: 0 success; 1 a run-time failure (output not writable, the simulation failed:
+// the CSV is left as <name>.csv.partial); 2 bad input (command line or scenario: nothing runs).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "daectl/io/metrics_table.hpp"
+#include "daectl/sim/closed_loop.hpp"
+#include "daectl/version.hpp"
+#include "scenario/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using daectl::scenario::Scenario;
+using daectl::scenario::ScenarioError;
+
+int report(const ScenarioError& e) {
+  for (const std::string& p : e.problems()) std::cerr << "daectl: error: " << p << "\n";
+  std::cerr << "daectl: nothing was run\n";
+  return 2;
+}
+
+/// Creates `dir` and checks that a file can be written there.
+bool prepare_output_directory(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::cerr << "daectl: error: cannot create output directory '" << dir.string() << "': " << ec.message() << "\n";
+    return false;
+  }
+  const fs::path probe = dir / ".daectl_write_probe";
+  std::FILE* f = std::fopen(probe.string().c_str(), "w");
+  if (f == nullptr) {
+    std::cerr << "daectl: error: output directory '" << dir.string() << "' is not writable\n";
+    return false;
+  }
+  std::fclose(f);
+  fs::remove(probe, ec);
+  return true;
+}
+
+int run_command(const std::string& file, const std::vector<std::string>& sets, std::string out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Scenario s;
+  try {
+    s = daectl::scenario::load(file, sets);
+  } catch (const ScenarioError& e) {
+    return report(e);
+  }
+  const double load_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const std::string name = daectl::scenario::run_name(s);
+  if (out.empty()) out = (fs::path("out") / name).string();
+  if (!prepare_output_directory(out)) return 1;
+  try {
+    std::ofstream resolved(fs::path(out) / "resolved.toml");
+    resolved << daectl::scenario::resolved_toml(s, file);
+    resolved.close();
+    if (!resolved) throw std::runtime_error("cannot write '" + (fs::path(out) / "resolved.toml").string() + "'");
+    const daectl::analysis::MetricSet metrics = daectl::scenario::run(s, out);
+    std::cout << "daectl " << DAECTL_VERSION_STRING << ": " << file << " (model " << s.model << "), scenario loaded and validated in "
+              << load_ms << " ms\n\n";
+    daectl::io::MetricsTable table("controller");
+    table.add_run(name, metrics);
+    table.print(std::cout, 30, 16);
+    std::cout << "\nwrote " << out << "/{" << name << ".csv,metrics.csv,resolved.toml}\n";
+    return 0;
+  } catch (const daectl::sim::SimulationError& e) {
+    std::cerr << "daectl: simulation failed: " << e.what() << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "daectl: error: " << e.what() << "\n";
+  }
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    if (entry.path().extension() == ".partial") {
+      std::cerr << "daectl: incomplete output left in " << entry.path().string() << "\n";
+    }
+  }
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"daectl " DAECTL_VERSION_STRING ": runs scenario files (docs/scenarios.md)", "daectl"};
+  app.set_version_flag("--version", DAECTL_VERSION_STRING);
+  app.require_subcommand(1);
+
+  std::string file;
+  std::vector<std::string> sets;
+  std::string out;
+  bool markdown = false;
+
+  CLI::App* run = app.add_subcommand("run", "run a scenario: writes <name>.csv, metrics.csv and resolved.toml to --out");
+  run->add_option("scenario", file, "scenario file (TOML)")->required();
+  run->add_option("--set", sets, "override one key, key.path=value (repeatable)")->take_all()->allow_extra_args(false);
+  run->add_option("--out", out, "output directory (default out/<name>)");
+
+  CLI::App* check = app.add_subcommand("check", "validate a scenario and print it resolved (every default filled in)");
+  check->add_option("scenario", file, "scenario file (TOML)")->required();
+  check->add_option("--set", sets, "override one key, key.path=value (repeatable)")->allow_extra_args(false);
+
+  CLI::App* list = app.add_subcommand("list", "every model, controller, reference and disturbance kind with its keys");
+  list->add_flag("--markdown", markdown, "as the Markdown tables of docs/scenarios.md");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  if (*run) return run_command(file, sets, out);
+  if (*check) {
+    try {
+      const Scenario s = daectl::scenario::load(file, sets);
+      std::cout << daectl::scenario::resolved_toml(s, file);
+      return 0;
+    } catch (const ScenarioError& e) {
+      return report(e);
+    }
+  }
+  daectl::scenario::list(std::cout, markdown);
+  return 0;
+}
