@@ -320,5 +320,10 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
     example.arm_force_position.path_out_of_reach_is_reported PROPERTIES LABELS example TIMEOUT 60)
 endif()
 
+# --- the daectl program (src/, docs/scenarios.md): tests/harness, label harness ------------------
+if(TARGET daectl_cli)
+  add_subdirectory(harness)
+endif()
+
 # --- documentation: dangling references, machine paths (tests/docs, cmake -P only) -----------
 add_subdirectory(docs)

@@ -1,0 +1,63 @@
+# The daectl program (src/, docs/scenarios.md): label harness; each test runs in seconds.
+#   harness.<name>_metrics   `daectl run` of a shipped scenario over 2 s reproduces the example
+#                            program's metrics (tests/data/delta_<name>_metrics.csv), with the
+#                            tolerances of the Delta regressions (tests/CMakeLists.txt)
+#   harness.resolved_roundtrip  run -> resolved.toml -> run gives a byte-identical CSV
+#   harness.bad_input.*      exit 2, the message, no CSV
+#   harness.unwritable_out   exit 1
+#   harness.docs_keys        docs/scenarios.md lists exactly the keys of `daectl list`
+set(_daectl $<TARGET_FILE:daectl_cli>)
+set(_scenarios "${PROJECT_SOURCE_DIR}/scenarios")
+set(_delta_tols "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
+
+foreach(_run backstepping dsc_smc)
+  add_test(NAME harness.${_run}_figure8_metrics
+    COMMAND "${CMAKE_COMMAND}" -DEXE=${_daectl}
+            "-DARGS=run;${_scenarios}/delta_${_run}_figure8.toml;--set;duration_s=2"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/${_run}_figure8
+            -DRESULT=metrics.csv
+            -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/data/delta_${_run}_metrics.csv
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=${_delta_tols}"
+            -P "${PROJECT_SOURCE_DIR}/tests/regression/compare_example.cmake")
+endforeach()
+
+add_test(NAME harness.resolved_roundtrip
+  COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} -DSCENARIO=${_scenarios}/delta_dsc_smc_figure8_mismatch20.toml
+          "-DSET=duration_s=0.5;controller.torque_limit_Nm=40;disturbance.sinusoid[0].amplitude=[0.5,0,0,0,0,0];disturbance.sinusoid[0].phase_rad=[0.3,0,0,0,0,0]"
+          -DNAME=dsc_smc -DOUT=${CMAKE_BINARY_DIR}/harness/roundtrip
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/roundtrip.cmake")
+
+set(_data "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(_bad_syntax_error "run;${_data}/syntax_error.toml")
+set(_bad_syntax_error_expect "syntax_error\\.toml:3:[0-9]+: TOML syntax error")
+set(_bad_unknown_key "run;${_data}/unknown_key.toml")
+set(_bad_unknown_key_expect "unknown_key\\.toml:4:1: unknown key 'controller\\.c1_per_sec'.*did you mean 'controller\\.c1_per_s'")
+set(_bad_wrong_type "run;${_data}/wrong_type.toml")
+set(_bad_wrong_type_expect "wrong_type\\.toml:3:[0-9]+: integrator\\.rtol: expected a real number, got string \"tight\"")
+set(_bad_out_of_range "run;${_data}/out_of_range.toml")
+set(_bad_out_of_range_expect "out_of_range\\.toml:4:[0-9]+: controller\\.lambda1_per_s\\[1\\] = -1\\.0: out of range, allowed \\(0, \\+inf\\)")
+set(_bad_unknown_set_key "run;${_scenarios}/delta_backstepping_figure8.toml;--set;controller.c3_per_s=[1,2,3]")
+set(_bad_unknown_set_key_expect "--set controller\\.c3_per_s=\\[1,2,3\\]: unknown key 'controller\\.c3_per_s'.*did you mean 'controller\\.c[12]_per_s'")
+set(_bad_unparsable_set_value "run;${_scenarios}/delta_backstepping_figure8.toml;--set;duration_s=2.0.1")
+set(_bad_unparsable_set_value_expect "--set duration_s=2\\.0\\.1: duration_s: expected a real number, got string \"2\\.0\\.1\"")
+foreach(_case syntax_error unknown_key wrong_type out_of_range unknown_set_key unparsable_set_value)
+  add_test(NAME harness.bad_input.${_case}
+    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_bad_${_case}}"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/bad_${_case} "-DEXPECT_STDERR=${_bad_${_case}_expect}"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
+  list(APPEND _harness_tests harness.bad_input.${_case})
+endforeach()
+
+# A path below a regular file can never be created, even as root.
+add_test(NAME harness.unwritable_out
+  COMMAND "${CMAKE_COMMAND}" -DEXE=${_daectl}
+          "-DARGS=run;${_scenarios}/delta_backstepping_figure8.toml;--set;duration_s=0.01;--out;${CMAKE_BINARY_DIR}/CMakeCache.txt/out"
+          -DEXPECT_EXIT=1 "-DEXPECT_STDERR=cannot create output directory" -P "${PROJECT_SOURCE_DIR}/tests/regression/expect_exit.cmake")
+
+add_test(NAME harness.docs_keys
+  COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} -DDOC=${PROJECT_SOURCE_DIR}/docs/scenarios.md
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/docs_keys.cmake")
+
+set_tests_properties(harness.backstepping_figure8_metrics harness.dsc_smc_figure8_metrics harness.resolved_roundtrip
+  ${_harness_tests} harness.unwritable_out harness.docs_keys PROPERTIES LABELS harness TIMEOUT 120)

@@ -1,0 +1,15 @@
+# daectl run on bad input: exit 2, the expected message on stderr, and no CSV in OUT.
+#   -DDAECTL=... -DARGS=a;b -DOUT=dir -DEXPECT_STDERR=regex
+file(REMOVE_RECURSE "${OUT}")
+execute_process(COMMAND "${DAECTL}" ${ARGS} --out "${OUT}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc STREQUAL "2")
+  message(FATAL_ERROR "daectl ${ARGS}: exit status ${rc}, expected 2\nstdout:\n${out}\nstderr:\n${err}")
+endif()
+if(NOT err MATCHES "${EXPECT_STDERR}")
+  message(FATAL_ERROR "daectl ${ARGS}: stderr does not match '${EXPECT_STDERR}':\n${err}")
+endif()
+file(GLOB_RECURSE _csv "${OUT}/*.csv" "${OUT}/*.partial")
+if(_csv OR EXISTS "${OUT}")
+  message(FATAL_ERROR "daectl ${ARGS}: left output behind although nothing may run: ${_csv}")
+endif()
+message(STATUS "exit 2 as expected: ${err}")

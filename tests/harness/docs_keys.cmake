@@ -1,0 +1,25 @@
+# docs/scenarios.md holds the output of `daectl list --markdown` between its two markers, so the
+# documented keys are the key tables' keys (regenerate: see docs/scenarios.md, "Every key").
+#   -DDAECTL=... -DDOC=docs/scenarios.md
+execute_process(COMMAND "${DAECTL}" list --markdown RESULT_VARIABLE rc OUTPUT_VARIABLE listing)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "daectl list --markdown failed (${rc})")
+endif()
+file(READ "${DOC}" doc)
+set(_begin "<!-- daectl list --markdown: begin -->\n")
+set(_end "<!-- daectl list --markdown: end -->")
+string(FIND "${doc}" "${_begin}" b)
+string(FIND "${doc}" "${_end}" e)
+if(b LESS 0 OR e LESS b)
+  message(FATAL_ERROR "${DOC}: the markers '${_begin}' and '${_end}' are missing")
+endif()
+string(LENGTH "${_begin}" n)
+math(EXPR b "${b} + ${n}")
+math(EXPR len "${e} - ${b}")
+string(SUBSTRING "${doc}" ${b} ${len} documented)
+if(NOT documented STREQUAL listing)
+  file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/daectl_list.md" "${listing}")
+  message(FATAL_ERROR "${DOC}: the key tables differ from `daectl list --markdown` "
+                      "(written to ${CMAKE_CURRENT_BINARY_DIR}/daectl_list.md); paste it between the markers")
+endif()
+message(STATUS "docs/scenarios.md lists every key of `daectl list`")
