@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages daectl needs, and only those that are missing.
 #
-#   scripts/install-deps.sh          build + test dependencies
+#   scripts/install-deps.sh          build + test dependencies (toml++ and CLI11: the daectl program)
 #   scripts/install-deps.sh --plot   also python3, python3-matplotlib, python3-numpy
 #   scripts/install-deps.sh --docs   also doxygen (the API reference, target `docs`)
 #
@@ -28,7 +28,7 @@ if [[ "${DAECTL_SKIP_DEPS:-0}" == "1" ]]; then
   exit 0
 fi
 
-packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev)
+packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev)
 if [[ $want_plot -eq 1 ]]; then
   packages+=(python3 python3-matplotlib python3-numpy)
 fi
