@@ -143,16 +143,7 @@ class Backstepping {
       return out;
     }
     const Vector3d v = out.dalpha1 - out.z1 - gains_.c2.cwiseProduct(out.z2);
-    out.u_unsaturated.noalias() = rd.mass_matrix * v;
-    out.u_unsaturated.noalias() += rd.coriolis_matrix * dtheta;
-    out.u_unsaturated += rd.gravity;
-    if (!out.u_unsaturated.allFinite()) {
-      out.u_unsaturated.setZero();
-      out.status = ControlStatus::kNotFinite;
-      return out;
-    }
-    out.u = out.u_unsaturated;
-    detail::saturate(out.u, gains_.torque_limit);
+    out.status = detail::computed_torque(rd, v, dtheta, gains_.torque_limit, out.u_unsaturated, out.u);
     return out;
   }
 

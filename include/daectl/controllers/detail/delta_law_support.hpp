@@ -28,6 +28,25 @@ inline void saturate(Vector3d& u, double limit) noexcept {
 /// A torque limit may be +inf (no saturation) but must be positive and not NaN.
 inline bool is_torque_limit(double v) noexcept { return v > 0.0; }
 
+/// The computed-torque step both Delta laws end with (docs/theory/delta-robot.md §12, §13):
+/// u_unsaturated = M(θ) v + C(θ, θ̇) θ̇ + G(θ) from the reduced dynamics `rd` at (θ, θ̇), then
+/// u = u_unsaturated with |u_i| ≤ torque_limit. kNotFinite (and zero u_unsaturated, u untouched)
+/// if the torque is not finite.
+inline ControlStatus computed_torque(const models::DeltaReducedDynamics<double>& rd, const Vector3d& v,
+                                     const Vector3d& dtheta, double torque_limit, Vector3d& u_unsaturated,
+                                     Vector3d& u) noexcept {
+  u_unsaturated.noalias() = rd.mass_matrix * v;
+  u_unsaturated.noalias() += rd.coriolis_matrix * dtheta;
+  u_unsaturated += rd.gravity;
+  if (!u_unsaturated.allFinite()) {
+    u_unsaturated.setZero();
+    return ControlStatus::kNotFinite;
+  }
+  u = u_unsaturated;
+  saturate(u, torque_limit);
+  return ControlStatus::kOk;
+}
+
 inline ControlStatus to_reduced_status(KinematicStatus s) noexcept {
   return s == KinematicStatus::kNotFinite ? ControlStatus::kNotFinite : ControlStatus::kSingularConfiguration;
 }
