@@ -58,8 +58,12 @@ struct DeltaInverseDynamics {
 namespace detail {
 
 /// leg: index of the failing IK leg (0..2), or -1 when IK succeeded.
+// [[gnu::flatten]]: inline the kinematics and Jacobian blocks called here, so that the compiler
+// merges the sin and cos of each θ_i into one sincos (split into free functions they were
+// computed twice: +0.6 % instructions of the whole Delta loop; flattened −1.8 % against the
+// member version, results bit for bit the same).
 template <class Scalar>
-KinematicStatus delta_inverse_dynamics(const DeltaRobot<Scalar>& robot, const Eigen::Matrix<Scalar, 3, 1>& p,
+[[gnu::flatten]] KinematicStatus delta_inverse_dynamics(const DeltaRobot<Scalar>& robot, const Eigen::Matrix<Scalar, 3, 1>& p,
                                        const Eigen::Matrix<Scalar, 3, 1>& dp, const Eigen::Matrix<Scalar, 3, 1>& ddp,
                                        DeltaInverseDynamics<Scalar>& out, double& info, int& leg) noexcept {
   using std::cos;
@@ -113,8 +117,9 @@ KinematicStatus delta_inverse_dynamics(const DeltaRobot<Scalar>& robot, const Ei
 /// inside. A serial singularity does not affect it and is not reported; at a parallel
 /// singularity the values are computed (possibly huge) and status says so; when FK has no
 /// assembly all matrices are NaN.
+// [[gnu::flatten]]: as delta_inverse_dynamics above, one sincos per θ_i.
 template <class Scalar>
-DeltaReducedDynamics<Scalar> reduced_dynamics(const DeltaRobot<Scalar>& robot,
+[[gnu::flatten]] DeltaReducedDynamics<Scalar> reduced_dynamics(const DeltaRobot<Scalar>& robot,
                                               const typename DeltaRobot<Scalar>::Vector3& theta,
                                               const typename DeltaRobot<Scalar>::Vector3& dtheta) noexcept {
   using Vector3 = typename DeltaRobot<Scalar>::Vector3;

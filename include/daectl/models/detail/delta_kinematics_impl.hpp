@@ -69,8 +69,9 @@ Eigen::Matrix<Scalar, 3, 1> delta_sphere_centre(const DeltaRobot<Scalar>& robot,
 }
 
 /// sigma_p = |det Phi_p| / (8 prod_i |P - C_i|) from a Phi_p already computed at s.
+// [[gnu::flatten]]: one sincos per θ_i in the inlined sphere centres (delta_dynamics.hpp says why).
 template <class Scalar>
-double delta_parallel_measure(const DeltaRobot<Scalar>& robot, const Eigen::Matrix<Scalar, 6, 1>& s,
+[[gnu::flatten]] double delta_parallel_measure(const DeltaRobot<Scalar>& robot, const Eigen::Matrix<Scalar, 6, 1>& s,
                               const Eigen::Matrix<Scalar, 3, 3>& phi_p) {
   const Eigen::Matrix<Scalar, 3, 1> p = s.template tail<3>();
   double denom = 8.0;
