@@ -109,7 +109,8 @@ TEST(Adjugate3, TimesTheMatrixIsTheDeterminantTimesIdentity) {
   m << 2.0, -1.0, 0.5, 0.3, 4.0, -2.0, 1.5, 0.7, 3.0;
   const Eigen::Matrix3d adj = daectl::adjugate3(m);
   const double det = daectl::determinant_from_adjugate3(m, adj);
-  EXPECT_NEAR(det, m.determinant(), 1e-13 * std::abs(m.determinant()));
+  // det by cofactors along row 0, by hand: 2 (12 + 1.4) + (0.9 + 3) + 0.5 (0.21 - 6) = 27.805.
+  EXPECT_NEAR(det, 27.805, 1e-13);
   EXPECT_LT((m * adj - det * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-13);
   EXPECT_LT((adj * m - det * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-13);
   Eigen::Matrix3d singular = m;
