@@ -4,7 +4,6 @@
 
 #include "common/program.hpp"
 #include "common/delta_scenario.hpp"
-#include "daectl/controllers/backstepping.hpp"
 
 int main(int argc, char** argv) {
   using namespace daectl;
@@ -15,11 +14,8 @@ int main(int argc, char** argv) {
   options.validate_or_exit(parser);
   if (!examples::prepare_output_directory(options.out)) return 1;
   return examples::run_reporting_errors("delta_backstepping", options.out, [&] {
-    const examples::DeltaSetup setup = examples::make_delta_setup(options);
-    controllers::BacksteppingGains gains;
-    gains.torque_limit = options.torque_limit_gain();
-    const controllers::Backstepping controller(setup.controller_model, gains);
-    const examples::DeltaRun m = examples::run_delta("backstepping", "delta_backstepping", controller, setup, options);
+    const examples::DeltaRun m = examples::run_delta("backstepping", "delta_backstepping",
+                                                     harness::DeltaControllerKind::kBackstepping, options);
     examples::print_delta_table(std::cout, {m}, options);
     examples::write_delta_metrics_csv((std::filesystem::path(options.out) / "delta_backstepping_metrics.csv").string(), {m});
     std::cout << "\nwrote " << options.out << "/delta_backstepping{,_metrics}.csv\n";

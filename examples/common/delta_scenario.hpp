@@ -1,7 +1,8 @@
 #pragma once
 // The Delta-robot tracking scenario shared by delta_backstepping, delta_dsc_smc and
-// delta_compare: options, plant and reference set-up, one closed-loop run writing CSV, and
-// the metrics table (docs/examples.md defines every column and metric).
+// delta_compare: their options, mapped onto the harness's DeltaExperiment (one implementation
+// with `daectl run`), one run writing CSV, and the metrics table (docs/examples.md defines
+// every column and metric).
 
 #include <cmath>
 #include <cstdint>
@@ -17,24 +18,11 @@
 
 #include "common/cli.hpp"
 #include "common/program.hpp"
-#include "harness/delta_csv.hpp"
-#include "daectl/analysis/delta_tracking_metrics.hpp"
+#include "daectl/analysis/metric_set.hpp"
 #include "daectl/io/metrics_table.hpp"
-#include "daectl/io/sample_schema.hpp"
-#include "daectl/models/delta_kinematics.hpp"
-#include "daectl/models/delta_robot.hpp"
-#include "daectl/sim/closed_loop.hpp"
-#include "daectl/sim/loop_metrics.hpp"
-#include "daectl/trajectories/cartesian_path.hpp"
-#include "daectl/trajectories/delta_joint_reference.hpp"
+#include "harness/delta_experiment.hpp"
 
 namespace daectl::examples {
-
-// DeltaPath, DeltaReference and delta_csv_schema live in the harness library (src/harness/delta_csv.hpp),
-// so that the `daectl` program writes exactly these programs' columns.
-using harness::DeltaPath;
-using harness::DeltaReference;
-using harness::delta_csv_schema;
 
 struct DeltaOptions {
   std::string out = "out";
@@ -105,65 +93,50 @@ struct DeltaOptions {
     if (std::abs(samples - std::round(samples)) > 1e-9 * samples) fail("--duration must be a whole number of sample periods");
   }
 
-  /// The controllers' `torque_limit` gain: +inf (off) unless --torque-limit is set.
-  [[nodiscard]] double torque_limit_gain() const {
-    return torque_limit > 0.0 ? torque_limit : std::numeric_limits<double>::infinity();
-  }
-
-  [[nodiscard]] sim::LoopSettings loop_settings() const {
-    sim::LoopSettings s;
-    s.duration = duration;
-    s.sample_period = sample_period;
-    s.mode = mode == "continuous" ? sim::ControllerMode::kContinuous : sim::ControllerMode::kSampled;
-    s.restart = restart == "reinit"     ? sim::RestartPolicy::kReinitialize
-                : restart == "continue" ? sim::RestartPolicy::kContinue
-                                        : sim::RestartPolicy::kShiftHistory;
-    s.ida.relative_tolerance = rtol;  // everything else: the library's defaults
-    return s;
-  }
-
-  /// The reference path; throws std::invalid_argument for invalid path parameters.
-  [[nodiscard]] DeltaPath path() const {
+  /// The experiment these options describe for one controller (src/harness/delta_experiment.hpp):
+  /// what `daectl run` runs for the equivalent scenario file, so the programs and the harness
+  /// are one implementation. `name` is the run's name (the metrics table's column).
+  [[nodiscard]] harness::DeltaExperiment experiment(harness::DeltaControllerKind controller, std::string name) const {
+    harness::DeltaExperiment e;
+    e.name = std::move(name);
+    e.mismatch = mismatch;
+    e.start = start == "large" ? harness::DeltaStartPose::kLarge : harness::DeltaStartPose::kSmall;
+    e.controller = controller;
+    // The controllers' torque limit: +inf (off) unless --torque-limit is set.
+    const double limit = torque_limit > 0.0 ? torque_limit : std::numeric_limits<double>::infinity();
+    e.backstepping.torque_limit = limit;
+    e.dsc_smc.torque_limit = limit;
     constexpr double kPi = 3.14159265358979323846;
-    if (trajectory == "circle") return DeltaPath(trajectories::Circle(radius, omega != 0.0 ? omega : 2.0 * kPi, z0));
-    return DeltaPath(trajectories::FigureEight(amplitude_x, amplitude_y, omega != 0.0 ? omega : kPi, z0));
-  }
-
-  [[nodiscard]] sim::Disturbances<6> disturbances() const {
-    sim::Disturbances<6> d;
-    if (noise > 0.0) {
-      d.noise = WhiteNoise<6>((Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished(), seed);
-      if (sinusoid) {
-        // 0.5·[sin 20t, cos 20t, sin 20t, sin 20t, cos 20t, sin 20t] (docs/theory/delta-robot.md §17), scaled to NOISE.
-        const double half_pi = 1.5707963267948966;
-        d.smooth.add(Vector<double, 6>::Constant(noise), 20.0,
-                     (Vector<double, 6>() << 0, half_pi, 0, 0, half_pi, 0).finished());
-      }
+    if (trajectory == "circle") {
+      e.reference = harness::DeltaReferenceKind::kCircle;
+      e.circle = {.radius = radius, .omega = omega != 0.0 ? omega : 2.0 * kPi, .z0 = z0};
+    } else {
+      e.reference = harness::DeltaReferenceKind::kFigureEight;
+      e.figure_eight = {.amplitude_x = amplitude_x, .amplitude_y = amplitude_y, .omega = omega != 0.0 ? omega : kPi,
+                        .z0 = z0};
     }
-    return d;
+    e.noise_sigma = (Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished();  // 0: no disturbance at all
+    e.seed = seed;
+    if (noise > 0.0 && sinusoid) {
+      // 0.5·[sin 20t, cos 20t, sin 20t, sin 20t, cos 20t, sin 20t] (docs/theory/delta-robot.md §17), scaled to NOISE.
+      const double half_pi = 1.5707963267948966;
+      e.sinusoids.push_back({.amplitude = Vector<double, 6>::Constant(noise),
+                             .angular_frequency = 20.0,
+                             .phase = (Vector<double, 6>() << 0, half_pi, 0, 0, half_pi, 0).finished()});
+    }
+    e.duration = duration;
+    e.sample_period = sample_period;
+    e.mode = mode == "continuous" ? harness::LoopMode::kContinuous : harness::LoopMode::kSampled;
+    e.restart = restart == "reinit"     ? harness::RestartKind::kReinit
+                : restart == "continue" ? harness::RestartKind::kContinue
+                                        : harness::RestartKind::kShift;
+    e.rtol = rtol;
+    e.output_every = static_cast<std::int64_t>(output_every);
+    e.transient = transient;
+    e.settle_band = settle_band;
+    return e;
   }
 };
-
-/// Plant and controller model: the controller keeps the nominal parameters; the plant's masses
-/// and inertias are scaled by 1 + mismatch (docs/theory/delta-robot.md §17).
-struct DeltaSetup {
-  models::DeltaRobotd controller_model;
-  models::DeltaRobotd plant;
-  DeltaReference reference;
-  Vector<double, 6> s0;  // initial coordinates [θ; P]
-};
-
-inline DeltaSetup make_delta_setup(const DeltaOptions& o) {
-  const models::DeltaRobotd nominal{};
-  const models::DeltaRobotd plant(nominal.params().with_inertia_scale(1.0 + o.mismatch));
-  DeltaReference reference(nominal, o.path());
-  const Vector3d p_start = o.start == "large" ? Vector3d(0.31, -0.01, -0.695)
-                                              : Vector3d(reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005));
-  Vector<double, 6> s0;
-  s0.head<3>() = models::inverse_kinematics(nominal, p_start);
-  s0.tail<3>() = p_start;
-  return DeltaSetup{nominal, plant, reference, s0};
-}
 
 /// One run's name (the metrics table's column, the CSV's `controller` cell) and its metrics.
 struct DeltaRun {
@@ -171,32 +144,13 @@ struct DeltaRun {
   analysis::MetricSet metrics;
 };
 
-/// Runs one controller on the scenario, writes `<out>/<file_stem>.csv` and returns the metrics
-/// (analysis::DeltaTrackingMetrics, then sim::append_loop_metrics). Throws on failure; the CSV
-/// then stays as `<file>.csv.partial`.
-template <class Controller>
-DeltaRun run_delta(const std::string& name, const std::string& file_stem, const Controller& controller,
-                   const DeltaSetup& setup, const DeltaOptions& o) {
-  using Sample = typename sim::ClosedLoop<models::DeltaRobotd, Controller, DeltaReference>::Sample;
-  const std::string path = (std::filesystem::path(o.out) / (file_stem + ".csv")).string();
-  io::SampleCsvWriter<Sample> csv(path, delta_csv_schema<Sample>(o.torque_limit));
-  const sim::LoopSettings settings = o.loop_settings();
-  analysis::DeltaTrackingMetrics tracking({.start_time = settings.start_time,
-                                           .transient = o.transient,
-                                           .settle_band = o.settle_band,
-                                           .sample_period = o.sample_period});
-  auto observer = [&](const Sample& s) {
-    tracking.add(s);  // with the reference sample the controller followed
-    const bool last = s.t >= settings.start_time + o.duration - 0.5 * o.sample_period;
-    if (static_cast<std::uint64_t>(s.index) % o.output_every == 0 || last) csv.write(s);
-  };
-  const sim::LoopResult result =
-      sim::simulate(setup.plant, controller, setup.reference, setup.s0, Vector<double, 6>::Zero(), o.disturbances(),
-                    settings, observer);
-  csv.commit();
-  analysis::MetricSet metrics = tracking.metrics();
-  sim::append_loop_metrics(metrics, result);
-  return {name, std::move(metrics)};
+/// Runs one controller on the scenario through the harness (harness::run_time_series), writes
+/// `<out>/<file_stem>.csv` and returns the metrics. Throws on failure; the CSV then stays as
+/// `<file>.csv.partial`.
+inline DeltaRun run_delta(const std::string& name, const std::string& file_stem, harness::DeltaControllerKind controller,
+                          const DeltaOptions& o) {
+  const std::filesystem::path csv = std::filesystem::path(o.out) / (file_stem + ".csv");
+  return {name, harness::run_time_series(o.experiment(controller, name), csv)};
 }
 
 /// The metrics of the runs, one column (CSV row) per controller.

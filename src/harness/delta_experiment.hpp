@@ -103,4 +103,8 @@ void validate(const DeltaExperiment& e);
 /// when a file cannot be written.
 analysis::MetricSet run(const DeltaExperiment& e, const std::filesystem::path& out_dir);
 
+/// The run of `run` without its metrics file: writes only the time series to `csv_path` and
+/// returns the metrics (the Delta example programs gather several runs in one table).
+analysis::MetricSet run_time_series(const DeltaExperiment& e, const std::filesystem::path& csv_path);
+
 }  // namespace daectl::harness

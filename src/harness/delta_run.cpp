@@ -1,7 +1,6 @@
-// The Delta experiment built from the library's own types and run: the same plant, reference,
-// controller, disturbances, loop settings, CSV schema and metrics as the Delta example
-// programs (examples/common/delta_scenario.hpp), so that a scenario describing a program's
-// flags reproduces its CSV and metrics.
+// The Delta experiment built from the library's own types and run. The Delta example programs
+// run through here too (examples/common/delta_scenario.hpp maps their flags onto a
+// DeltaExperiment), so a scenario describing a program's flags reproduces its CSV and metrics.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -59,10 +58,10 @@ analysis::DeltaTrackingMetricSettings metric_settings(const DeltaExperiment& e, 
 
 template <class Controller>
 analysis::MetricSet run_with(const Controller& controller, const models::DeltaRobotd& plant, const DeltaReference& reference,
-                             const Vector<double, 6>& s0, const DeltaExperiment& e, const std::filesystem::path& out_dir) {
+                             const Vector<double, 6>& s0, const DeltaExperiment& e, const std::filesystem::path& csv_path) {
   using Sample = typename sim::ClosedLoop<models::DeltaRobotd, Controller, DeltaReference>::Sample;
   const double limit = e.torque_limit();
-  io::SampleCsvWriter<Sample> csv((out_dir / (e.name + ".csv")).string(),
+  io::SampleCsvWriter<Sample> csv(csv_path.string(),
                                   delta_csv_schema<Sample>(std::isfinite(limit) ? limit : 0.0));
   const sim::LoopSettings settings = loop_settings(e);
   analysis::DeltaTrackingMetrics tracking(metric_settings(e, settings));
@@ -107,7 +106,7 @@ void validate(const DeltaExperiment& e) {
   if (e.output_every < 1) throw std::invalid_argument("output.every = " + std::to_string(e.output_every) + ": must be at least 1");
 }
 
-analysis::MetricSet run(const DeltaExperiment& e, const std::filesystem::path& out_dir) {
+analysis::MetricSet run_time_series(const DeltaExperiment& e, const std::filesystem::path& csv_path) {
   validate(e);
   const models::DeltaRobotd nominal(e.model);
   const models::DeltaRobotd plant(e.model.with_inertia_scale(1.0 + e.mismatch));
@@ -119,10 +118,13 @@ analysis::MetricSet run(const DeltaExperiment& e, const std::filesystem::path& o
   s0.head<3>() = models::inverse_kinematics(nominal, p_start);
   s0.tail<3>() = p_start;
 
-  analysis::MetricSet metrics =
-      e.controller == DeltaControllerKind::kBackstepping
-          ? run_with(controllers::Backstepping(nominal, e.backstepping), plant, reference, s0, e, out_dir)
-          : run_with(controllers::DscSmc(nominal, e.dsc_smc), plant, reference, s0, e, out_dir);
+  return e.controller == DeltaControllerKind::kBackstepping
+             ? run_with(controllers::Backstepping(nominal, e.backstepping), plant, reference, s0, e, csv_path)
+             : run_with(controllers::DscSmc(nominal, e.dsc_smc), plant, reference, s0, e, csv_path);
+}
+
+analysis::MetricSet run(const DeltaExperiment& e, const std::filesystem::path& out_dir) {
+  analysis::MetricSet metrics = run_time_series(e, out_dir / (e.name + ".csv"));
   io::MetricsTable table("controller");
   table.add_run(e.name, metrics);
   table.write_csv((out_dir / "metrics.csv").string());
