@@ -457,7 +457,7 @@ TEST(DeltaRobotKinematics, ParallelSingularityIsReported) {
     FAIL() << "no exception";
   } catch (const std::domain_error& e) {
     const std::string msg = e.what();
-    EXPECT_TRUE(contains(msg, "DeltaRobot::forward_kinematics: theta = (0, 0, 0) rad: unreachable")) << msg;
+    EXPECT_TRUE(contains(msg, "models::forward_kinematics: theta = (0, 0, 0) rad: unreachable")) << msg;
   }
   const ReducedDynamics rd = reduced_dynamics(model, V3::Zero(), V3::Zero());
   EXPECT_EQ(rd.status, KinematicStatus::kUnreachable);

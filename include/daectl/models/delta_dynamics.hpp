@@ -193,7 +193,7 @@ KinematicStatus try_inverse_dynamics(const DeltaRobot<Scalar>& robot, const type
 }
 
 /// Throwing inverse dynamics: std::domain_error naming the pose and the reason
-/// ("DeltaRobot::inverse_dynamics: pose P = (…) m, …").
+/// ("models::inverse_dynamics: pose P = (…) m, …").
 template <class Scalar>
 DeltaInverseDynamics<Scalar> inverse_dynamics(const DeltaRobot<Scalar>& robot,
                                               const typename DeltaRobot<Scalar>::Vector3& p,
@@ -204,13 +204,13 @@ DeltaInverseDynamics<Scalar> inverse_dynamics(const DeltaRobot<Scalar>& robot,
   int leg = 0;
   const KinematicStatus st = detail::delta_inverse_dynamics(robot, p, dp, ddp, out, info, leg);
   if (st == KinematicStatus::kOk) return out;
-  if (leg >= 0) detail::throw_delta_ik_error(robot, "DeltaRobot::inverse_dynamics", p, leg, st, info);
+  if (leg >= 0) detail::throw_delta_ik_error(robot, "models::inverse_dynamics", p, leg, st, info);
   std::string why = std::string(to_string(st));
   if (st == KinematicStatus::kParallelSingular) {
     why += " (parallel measure " + daectl::format_number(info) + " < tolerance " +
            daectl::format_number(robot.params().singularity_tolerance) + ")";
   }
-  throw std::domain_error("DeltaRobot::inverse_dynamics: pose P = " + daectl::format_vector(p) + " m, velocity " +
+  throw std::domain_error("models::inverse_dynamics: pose P = " + daectl::format_vector(p) + " m, velocity " +
                           daectl::format_vector(dp) + " m/s, acceleration " + daectl::format_vector(ddp) +
                           " m/s^2: " + why);
 }

@@ -117,7 +117,7 @@ KinematicStatus try_inverse_kinematics(const DeltaRobot<Scalar>& robot, const ty
 }
 
 /// Throwing IK: std::domain_error naming the pose, the leg and the reason
-/// ("DeltaRobot::inverse_kinematics: pose P = (…) m, leg i: …").
+/// ("models::inverse_kinematics: pose P = (…) m, leg i: …").
 template <class Scalar>
 typename DeltaRobot<Scalar>::Vector3 inverse_kinematics(const DeltaRobot<Scalar>& robot,
                                                         const typename DeltaRobot<Scalar>::Vector3& p) {
@@ -126,7 +126,7 @@ typename DeltaRobot<Scalar>::Vector3 inverse_kinematics(const DeltaRobot<Scalar>
     double info = 0.0;
     const KinematicStatus st = detail::delta_ik_leg(robot, i, p, theta(i), info);
     if (st != KinematicStatus::kOk) {
-      detail::throw_delta_ik_error(robot, "DeltaRobot::inverse_kinematics", p, i, st, info);
+      detail::throw_delta_ik_error(robot, "models::inverse_kinematics", p, i, st, info);
     }
   }
   return theta;
@@ -144,7 +144,7 @@ KinematicStatus try_forward_kinematics(const DeltaRobot<Scalar>& robot,
 }
 
 /// Throwing FK: std::domain_error naming theta and the reason
-/// ("DeltaRobot::forward_kinematics: theta = (…) rad: …").
+/// ("models::forward_kinematics: theta = (…) rad: …").
 template <class Scalar>
 typename DeltaRobot<Scalar>::Vector3 forward_kinematics(const DeltaRobot<Scalar>& robot,
                                                         const typename DeltaRobot<Scalar>::Vector3& theta) {
@@ -152,7 +152,7 @@ typename DeltaRobot<Scalar>::Vector3 forward_kinematics(const DeltaRobot<Scalar>
   double info = 0.0;
   const KinematicStatus st = detail::delta_fk(robot, theta, p, info);
   if (st != KinematicStatus::kOk) {
-    detail::throw_delta_fk_error(robot, "DeltaRobot::forward_kinematics", theta, st, info);
+    detail::throw_delta_fk_error(robot, "models::forward_kinematics", theta, st, info);
   }
   return p;
 }
