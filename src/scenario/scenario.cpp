@@ -87,7 +87,10 @@ class Diagnostics {
 
   void add(const toml::source_region& where, const std::string& path, const std::string& message) {
     std::string place;
-    if (where.begin.line > 0) {
+    // A value given by --set was parsed from its own one-line document: its region is line 1 of
+    // "--set", not of the scenario file, so name the argument.
+    const bool from_set = where.path && *where.path == "--set";
+    if (where.begin.line > 0 && !from_set) {
       place = source_ + ":" + std::to_string(where.begin.line) + ":" + std::to_string(where.begin.column);
     } else {
       place = "--set";
@@ -98,7 +101,7 @@ class Diagnostics {
         }
       }
     }
-    problems_.push_back({where.begin.line > 0 ? where.begin.line : 0u, place + ": " + message});
+    problems_.push_back({where.begin.line > 0 && !from_set ? where.begin.line : 0u, place + ": " + message});
   }
   void add_plain(const std::string& message) { problems_.push_back({0u, source_ + ": " + message}); }
 
@@ -386,7 +389,11 @@ void list_with(const Schema<Exp>& schema, std::ostream& os, bool markdown) {
       }
       for (const Key<Exp>& k : kind.keys) {
         std::string type = harness::describe(k.type);
-        if (k.type == ValueType::kRealVector) type += "[" + std::to_string(k.size) + "]";
+        if (k.type == ValueType::kRealVector) {
+          type += '[';  // appended piecewise: "[" + to_string(...) trips GCC 12's -Wrestrict false positive
+          type += std::to_string(k.size);
+          type += ']';
+        }
         std::string allowed;
         if (k.type == ValueType::kChoice) {
           for (const std::string& c : k.choices) allowed += (allowed.empty() ? "" : " | ") + c;

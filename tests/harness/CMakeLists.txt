@@ -41,7 +41,10 @@ set(_bad_unknown_set_key "run;${_scenarios}/delta_backstepping_figure8.toml;--se
 set(_bad_unknown_set_key_expect "--set controller\\.c3_per_s=\\[1,2,3\\]: unknown key 'controller\\.c3_per_s'.*did you mean 'controller\\.c[12]_per_s'")
 set(_bad_unparsable_set_value "run;${_scenarios}/delta_backstepping_figure8.toml;--set;duration_s=2.0.1")
 set(_bad_unparsable_set_value_expect "--set duration_s=2\\.0\\.1: duration_s: expected a real number, got string \"2\\.0\\.1\"")
-foreach(_case syntax_error unknown_key wrong_type out_of_range unknown_set_key unparsable_set_value)
+# A value given by --set that is out of range is blamed on the argument, not on a line of the file.
+set(_bad_out_of_range_set_value "run;${_scenarios}/delta_backstepping_figure8.toml;--set;duration_s=-1")
+set(_bad_out_of_range_set_value_expect "--set duration_s=-1: duration_s = -1\\.0: out of range, allowed \\(0, \\+inf\\)")
+foreach(_case syntax_error unknown_key wrong_type out_of_range unknown_set_key unparsable_set_value out_of_range_set_value)
   add_test(NAME harness.bad_input.${_case}
     COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_bad_${_case}}"
             -DOUT=${CMAKE_BINARY_DIR}/harness/bad_${_case} "-DEXPECT_STDERR=${_bad_${_case}_expect}"
