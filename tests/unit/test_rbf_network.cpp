@@ -596,6 +596,33 @@ TEST(RbfFile, MalformedContentIsRejectedWithTheLineNumber) {
   EXPECT_EQ(load_error<SmallDyn>(join_lines(good, good.size())), "");
 }
 
+TEST(RbfFile, CorruptInputCostsNeitherMemoryNorAFloodedMessage) {
+  const std::vector<std::string> good = split_lines(to_text(small_network()));
+  // A line without end is refused once it exceeds what a valid record of that place can hold:
+  // 256 bytes in the header, not the whole (here 1 MB) input.
+  const std::string endless = good[0] + "\n" + std::string(1 << 20, 'x');
+  const std::string m1 = load_error(endless);
+  EXPECT_TRUE(rejected_at(m1, 2, "line longer than 256 bytes")) << m1.substr(0, 300);
+  EXPECT_LT(m1.size(), 300u);
+  // After `sizes`, the bound is the longest record of those sizes (the widths line), so a
+  // valid file still loads and a 1 MB centre line is refused without being read to its end.
+  std::vector<std::string> long_centre = good;
+  long_centre[7] = "centre 0 " + std::string(1 << 20, '1');
+  EXPECT_TRUE(rejected_at(load_error(join_lines(long_centre, long_centre.size())), 8, "line longer than"));
+  // Tokens are shown cut to 32 characters with their length, bytes outside ASCII as \xHH.
+  std::vector<std::string> binary = good;
+  binary[0] = std::string("\x01\xff") + "daectl-rbf" + std::string(100, 'z');
+  const std::string m2 = load_error(join_lines(binary, binary.size()));
+  EXPECT_NE(m2.find("found '\\x01\\xffdaectl-rbf"), std::string::npos) << m2;
+  EXPECT_NE(m2.find("... (112 bytes)'"), std::string::npos) << m2;
+  EXPECT_LT(m2.size(), 200u);
+  // A declared centre count the rest of the file cannot hold is refused before allocating
+  // (a 38-byte header claiming 10 million centres would otherwise cost about 1 GB).
+  const std::string tiny = good[0] + "\nsizes 2 1 10000000\n";
+  const std::string m3 = load_error<SmallDyn>(tiny);
+  EXPECT_TRUE(rejected_at(m3, 2, "declares 10000000 centres but has only 0 bytes left")) << m3;
+}
+
 TEST(RbfFile, FileErrorsNameThePath) {
   const fs::path dir = scratch_dir("rbf_files");
   const std::string missing = (dir / "missing.rbf").string();

@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <fstream>
 #include <istream>
 #include <ostream>
@@ -97,6 +98,24 @@ struct RbfTextFormat {
     if (!out) throw std::runtime_error("GaussianRbf::save_to_file: writing '" + path + "' failed");
   }
 
+  /// Bytes from the read position to the end of a seekable stream; −1 if it cannot tell.
+  static long long remaining_bytes(std::istream& in) {
+    const std::istream::pos_type here = in.tellg();
+    if (here == std::istream::pos_type(-1)) {
+      in.clear();
+      return -1;
+    }
+    in.seekg(0, std::ios::end);
+    const std::istream::pos_type end = in.tellg();
+    in.seekg(here);
+    if (end == std::istream::pos_type(-1) || !in) {
+      in.clear();
+      in.seekg(here);
+      return -1;
+    }
+    return static_cast<long long>(end - here);
+  }
+
   static Network load(std::istream& in, const std::string& name) {
     RbfTextReader rd(in, name);
     {
@@ -104,7 +123,7 @@ struct RbfTextFormat {
                                    std::to_string(kRbfFormatVersion) + "'";
       const std::vector<std::string_view>& tok = rd.next("header " + expected);
       if (tok[0] != kRbfMagic) {
-        rd.fail("expected magic word '" + std::string(kRbfMagic) + "', found '" + std::string(tok[0]) + "'");
+        rd.fail("expected magic word '" + std::string(kRbfMagic) + "', found '" + quoted_token(tok[0]) + "'");
       }
       long long version = 0;
       if (tok.size() != 2 || !RbfTextReader::parse_int(tok[1], version)) {
@@ -119,7 +138,7 @@ struct RbfTextFormat {
     {
       const std::vector<std::string_view>& tok = rd.next("'sizes <inputs> <outputs> <centres>'");
       if (tok[0] != "sizes") {
-        rd.fail("expected 'sizes <inputs> <outputs> <centres>', found '" + std::string(tok[0]) + "'");
+        rd.fail("expected 'sizes <inputs> <outputs> <centres>', found '" + quoted_token(tok[0]) + "'");
       }
       if (tok.size() != 4) {
         rd.fail("expected 3 sizes (inputs, outputs, centres), found " + std::to_string(tok.size() - 1));
@@ -128,7 +147,7 @@ struct RbfTextFormat {
       for (int k = 0; k < 3; ++k) {
         if (!RbfTextReader::parse_int(tok[static_cast<std::size_t>(k + 1)], sizes[k]) || sizes[k] < 0) {
           rd.fail(std::string("expected a non-negative integer number of ") + names[k] + ", found '" +
-                  std::string(tok[static_cast<std::size_t>(k + 1)]) + "'");
+                  quoted_token(tok[static_cast<std::size_t>(k + 1)]) + "'");
         }
       }
       if (sizes[0] != Network::kNumInputs) {
@@ -150,6 +169,22 @@ struct RbfTextFormat {
       }
     }
     const auto m = static_cast<Eigen::Index>(sizes[2]);
+    // The longest valid record is the widths line: m numbers of at most 24 characters each
+    // (%.17g of a double) plus the keyword; no line of this file may be longer.
+    const long long widest = std::max<long long>({sizes[0], sizes[1], sizes[2]});
+    rd.set_max_line_length(static_cast<std::size_t>(64 + 26 * widest));
+    // A dynamic network allocates what the file declares. A file of m centres holds at least
+    // 2m lines of a few bytes each: a count the rest of a seekable stream cannot hold is
+    // refused before anything is allocated.
+    if constexpr (Network::kNumCentres == Eigen::Dynamic) {
+      if (const long long left = remaining_bytes(in); left >= 0) {
+        const long long least = 8 * sizes[2];
+        if (left < least) {
+          rd.fail("the file declares " + std::to_string(sizes[2]) + " centres but has only " + std::to_string(left) +
+                  " bytes left (at least " + std::to_string(least) + " needed): truncated or corrupt");
+        }
+      }
+    }
     RbfParameters<Network> p(m);
     rd.record("input_min", -1, Network::kNumInputs, "input minima", p.input_scaling.min.data());
     rd.record("input_max", -1, Network::kNumInputs, "input maxima", p.input_scaling.max.data());
@@ -189,8 +224,9 @@ struct RbfTextFormat {
     {
       const std::vector<std::string_view>& tok = rd.next("'end'");
       if (tok.size() != 1 || tok[0] != "end") {
-        std::string found(tok[0]);
-        for (std::size_t k = 1; k < tok.size(); ++k) found += " " + std::string(tok[k]);
+        std::string found;
+        for (std::size_t k = 0; k < tok.size() && k < 4; ++k) found += (k ? " " : "") + quoted_token(tok[k]);
+        if (tok.size() > 4) found += " ... (" + std::to_string(tok.size()) + " tokens)";
         rd.fail("expected 'end', found '" + found + "'");
       }
     }

@@ -8,8 +8,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <ios>
 #include <istream>
 #include <stdexcept>
+#include <streambuf>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -30,11 +32,40 @@ inline std::string exact_text(double v) {
   return std::string(buf, r.ptr);
 }
 
+/// A token as a message shows it: at most 32 characters, bytes outside printable ASCII as \xHH,
+/// and the token's length when it was cut (a corrupt file never floods a message).
+inline std::string quoted_token(std::string_view t) {
+  constexpr std::size_t kShown = 32;
+  std::string out;
+  for (std::size_t i = 0; i < t.size() && i < kShown; ++i) {
+    const auto c = static_cast<unsigned char>(t[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xf];
+    }
+  }
+  if (t.size() > kShown) out += "... (" + std::to_string(t.size()) + " bytes)";
+  return out;
+}
+
 /// Line-oriented reader of the text format with line-numbered errors
-/// (std::runtime_error "rbf file '<name>', line <k>: <what>").
+/// (std::runtime_error "rbf file '<name>', line <k>: <what>"). A line longer than
+/// `max_line_length()` is refused as soon as that many bytes are read, so a corrupt file (a
+/// gigabyte without a newline) costs no more memory than the longest valid record.
 class RbfTextReader {
  public:
+  /// The longest header line (`daectl-rbf 1`, `sizes n p m`) of a valid file, with room to spare.
+  static constexpr std::size_t kHeaderLineLength = 256;
+
   RbfTextReader(std::istream& in, std::string name) : in_(in), name_(std::move(name)) {}
+
+  /// Lines longer than `n` bytes (without the newline) fail; set from the file's sizes once known.
+  void set_max_line_length(std::size_t n) noexcept { max_line_length_ = n; }
+  [[nodiscard]] std::size_t max_line_length() const noexcept { return max_line_length_; }
 
   [[noreturn]] void fail(int line, const std::string& what) const {
     throw std::runtime_error("rbf file '" + name_ + "', line " + std::to_string(line) + ": " + what);
@@ -44,7 +75,7 @@ class RbfTextReader {
 
   /// Reads the next line and splits it into tokens; `expected` describes the record.
   const std::vector<std::string_view>& next(const std::string& expected) {
-    if (!std::getline(in_, line_)) {
+    if (!read_line()) {
       if (in_.bad()) fail(line_no_ + 1, "read error while expecting " + expected);
       fail(line_no_ + 1, "expected " + expected + ", found end of file");
     }
@@ -69,14 +100,14 @@ class RbfTextReader {
     const std::string head = index >= 0 ? std::string(keyword) + " " + std::to_string(index) : std::string(keyword);
     const std::vector<std::string_view>& tok = next("'" + head + "' with " + std::to_string(count) + " " + what);
     if (tok[0] != keyword) {
-      fail("expected '" + std::string(keyword) + "' (" + what + "), found '" + std::string(tok[0]) + "'");
+      fail("expected '" + std::string(keyword) + "' (" + what + "), found '" + quoted_token(tok[0]) + "'");
     }
     std::size_t first = 1;
     if (index >= 0) {
       long long k = -1;
       if (tok.size() < 2 || !parse_int(tok[1], k)) {
         fail("expected index " + std::to_string(index) + " after '" + std::string(keyword) + "'" +
-             (tok.size() < 2 ? std::string(", found nothing") : ", found '" + std::string(tok[1]) + "'"));
+             (tok.size() < 2 ? std::string(", found nothing") : ", found '" + quoted_token(tok[1]) + "'"));
       }
       if (k != index) {
         fail("expected '" + head + "', found index " + std::to_string(k) + " (records out of order or missing)");
@@ -92,10 +123,10 @@ class RbfTextReader {
       double v = 0.0;
       const std::from_chars_result r = std::from_chars(t.data(), t.data() + t.size(), v);
       if (r.ec != std::errc{} || r.ptr != t.data() + t.size()) {
-        fail("expected a number for " + what + " " + std::to_string(k) + ", found '" + std::string(t) + "'");
+        fail("expected a number for " + what + " " + std::to_string(k) + ", found '" + quoted_token(t) + "'");
       }
       if (!std::isfinite(v)) {
-        fail(what + " " + std::to_string(k) + " is not finite ('" + std::string(t) + "')");
+        fail(what + " " + std::to_string(k) + " is not finite ('" + quoted_token(t) + "')");
       }
       out[k] = v;
     }
@@ -103,7 +134,7 @@ class RbfTextReader {
 
   /// After the last record: only blank lines may follow.
   void expect_eof() {
-    while (std::getline(in_, line_)) {
+    while (read_line()) {
       ++line_no_;
       if (line_.find_first_not_of(" \t\r") != std::string::npos) fail("unexpected content after 'end'");
     }
@@ -115,11 +146,32 @@ class RbfTextReader {
   }
 
  private:
+  /// std::getline with the length bound: false at end of input with nothing read.
+  bool read_line() {
+    line_.clear();
+    std::streambuf* buf = in_.rdbuf();
+    if (buf == nullptr || !in_.good()) return false;
+    for (;;) {
+      const int c = buf->sbumpc();
+      if (c == std::char_traits<char>::eof()) {
+        in_.setstate(std::ios::eofbit);
+        return !line_.empty();
+      }
+      if (c == '\n') return true;
+      if (line_.size() >= max_line_length_) {
+        fail(line_no_ + 1, "line longer than " + std::to_string(max_line_length_) +
+                               " bytes, the longest record of a valid file of these sizes (not an rbf file, or corrupt)");
+      }
+      line_ += static_cast<char>(c);
+    }
+  }
+
   std::istream& in_;
   std::string name_;
   std::string line_;
   std::vector<std::string_view> tokens_;
   int line_no_ = 0;
+  std::size_t max_line_length_ = kHeaderLineLength;
 };
 
 }  // namespace daectl::approximation::detail
