@@ -98,7 +98,7 @@ struct DeltaOptions {
   /// are one implementation. `name` is the run's name (the metrics table's column).
   [[nodiscard]] harness::DeltaExperiment experiment(harness::DeltaControllerKind controller, std::string name) const {
     harness::DeltaExperiment e;
-    e.name = std::move(name);
+    e.run.name = std::move(name);
     e.mismatch = mismatch;
     e.start = start == "large" ? harness::DeltaStartPose::kLarge : harness::DeltaStartPose::kSmall;
     e.controller = controller;
@@ -115,23 +115,23 @@ struct DeltaOptions {
       e.figure_eight = {.amplitude_x = amplitude_x, .amplitude_y = amplitude_y, .omega = omega != 0.0 ? omega : kPi,
                         .z0 = z0};
     }
-    e.noise_sigma = (Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished();  // 0: no disturbance at all
-    e.seed = seed;
+    e.disturbance.noise_sigma = (Vector<double, 6>() << noise, noise, noise, 0, 0, 0).finished();  // 0: no disturbance at all
+    e.disturbance.seed = seed;
     if (noise > 0.0 && sinusoid) {
       // 0.5·[sin 20t, cos 20t, sin 20t, sin 20t, cos 20t, sin 20t] (docs/theory/delta-robot.md §17), scaled to NOISE.
       const double half_pi = 1.5707963267948966;
-      e.sinusoids.push_back({.amplitude = Vector<double, 6>::Constant(noise),
+      e.disturbance.sinusoids.push_back({.amplitude = Vector<double, 6>::Constant(noise),
                              .angular_frequency = 20.0,
                              .phase = (Vector<double, 6>() << 0, half_pi, 0, 0, half_pi, 0).finished()});
     }
-    e.duration = duration;
-    e.sample_period = sample_period;
-    e.mode = mode == "continuous" ? harness::LoopMode::kContinuous : harness::LoopMode::kSampled;
-    e.restart = restart == "reinit"     ? harness::RestartKind::kReinit
+    e.run.duration = duration;
+    e.run.sample_period = sample_period;
+    e.run.mode = mode == "continuous" ? harness::LoopMode::kContinuous : harness::LoopMode::kSampled;
+    e.run.restart = restart == "reinit"     ? harness::RestartKind::kReinit
                 : restart == "continue" ? harness::RestartKind::kContinue
                                         : harness::RestartKind::kShift;
-    e.rtol = rtol;
-    e.output_every = static_cast<std::int64_t>(output_every);
+    e.run.rtol = rtol;
+    e.run.output_every = static_cast<std::int64_t>(output_every);
     e.transient = transient;
     e.settle_band = settle_band;
     return e;

@@ -16,14 +16,13 @@
 #include "daectl/controllers/dsc_smc.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/models/delta_robot_params.hpp"
+#include "harness/run_settings.hpp"
 
 namespace daectl::harness {
 
 enum class DeltaControllerKind { kBackstepping, kDscSmc };
 enum class DeltaReferenceKind { kFigureEight, kCircle };
 enum class DeltaStartPose { kSmall, kLarge };
-enum class LoopMode { kSampled, kContinuous };
-enum class RestartKind { kShift, kContinue, kReinit };
 
 /// trajectories::FigureEight's parameters (docs/theory/delta-robot.md §15).
 struct FigureEightParams {
@@ -40,16 +39,9 @@ struct CircleParams {
   double z0 = -0.7;                      ///< [m]
 };
 
-/// One term of core/disturbance.hpp's SinusoidalDisturbance: a_i sin(ω t + φ_i) on coordinate
-/// i of s = [θ1..3, x, y, z] (N·m on the joints, N on the platform).
-struct SinusoidTerm {
-  Vector<double, 6> amplitude = Vector<double, 6>::Zero();
-  double angular_frequency = 20.0;  ///< [rad/s]
-  Vector<double, 6> phase = Vector<double, 6>::Zero();  ///< [rad]
-};
-
 struct DeltaExperiment {
-  std::string name = "backstepping";  ///< the run's name: <out>/<name>.csv and the metrics row
+  // the run: name, 10 s at Ts = 1 ms, sampled, history shift, rtol 1e-8, every sample in the CSV
+  RunSettings run{.name = "backstepping"};
 
   // plant: the controller's model is `model`; the simulated plant is `model` with masses and
   // inertias scaled by 1 + mismatch (DeltaRobotParams::with_inertia_scale).
@@ -67,20 +59,11 @@ struct DeltaExperiment {
   FigureEightParams figure_eight{};
   CircleParams circle{};
 
-  // disturbances (the examples' default: σ = 0.5 N·m white noise on the motors, seed 1)
-  Vector<double, 6> noise_sigma = (Vector<double, 6>() << 0.5, 0.5, 0.5, 0.0, 0.0, 0.0).finished();
-  std::uint64_t seed = 1;
-  std::vector<SinusoidTerm> sinusoids{};
+  // disturbances on s = [θ1..3, x, y, z] (N·m on the joints, N on the platform); the
+  // examples' default: σ = 0.5 N·m white noise on the motors, seed 1
+  DisturbanceSettings<6> disturbance{.noise_sigma = (Vector<double, 6>() << 0.5, 0.5, 0.5, 0.0, 0.0, 0.0).finished()};
 
-  // sampling, integrator, duration
-  double duration = 10.0;       ///< [s]
-  double sample_period = 1e-3;  ///< [s]
-  LoopMode mode = LoopMode::kSampled;
-  RestartKind restart = RestartKind::kShift;
-  double rtol = 1e-8;
-
-  // outputs and metrics
-  std::int64_t output_every = 1;  ///< a CSV row every k samples and at the end
+  // metrics
   double transient = 1.0;         ///< [s]
   double settle_band = 1e-2;      ///< [rad]
 
@@ -99,12 +82,14 @@ void validate(const DeltaExperiment& e);
 /// example programs' columns) and `<out_dir>/metrics.csv` (io::MetricsTable, first column
 /// `controller` = the run's name) and returns the metrics (analysis::DeltaTrackingMetrics, then
 /// sim::append_loop_metrics). Throws sim::SimulationError when the loop fails (the CSV is then
-/// left as `<name>.csv.partial`), std::invalid_argument for invalid values, std::runtime_error
+/// left as `<name>.csv.partial`), RunInterrupted when `monitor` stopped it (the same),
+/// std::invalid_argument for invalid values, std::runtime_error
 /// when a file cannot be written.
-analysis::MetricSet run(const DeltaExperiment& e, const std::filesystem::path& out_dir);
+analysis::MetricSet run(const DeltaExperiment& e, const std::filesystem::path& out_dir, const RunMonitor& monitor = {});
 
 /// The run of `run` without its metrics file: writes only the time series to `csv_path` and
 /// returns the metrics (the Delta example programs gather several runs in one table).
-analysis::MetricSet run_time_series(const DeltaExperiment& e, const std::filesystem::path& csv_path);
+analysis::MetricSet run_time_series(const DeltaExperiment& e, const std::filesystem::path& csv_path,
+                                    const RunMonitor& monitor = {});
 
 }  // namespace daectl::harness

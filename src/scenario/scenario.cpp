@@ -613,11 +613,11 @@ std::string resolved_toml(const Scenario& s, const std::string& origin) {
 }
 
 std::string run_name(const Scenario& s) {
-  return std::visit([](const auto& e) { return e.name; }, s.experiment);
+  return std::visit([](const auto& e) { return e.run.name; }, s.experiment);
 }
 
-analysis::MetricSet run(const Scenario& s, const std::filesystem::path& out_dir) {
-  return std::visit([&](const auto& e) { return harness::run(e, out_dir); }, s.experiment);
+analysis::MetricSet run(const Scenario& s, const std::filesystem::path& out_dir, const harness::RunMonitor& monitor) {
+  return std::visit([&](const auto& e) { return harness::run(e, out_dir, monitor); }, s.experiment);
 }
 
 void list(std::ostream& os, bool markdown) {
