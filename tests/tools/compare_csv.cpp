@@ -2,12 +2,14 @@
 // column, with per-column tolerances (never bitwise; docs/design.md §6 layer 4).
 //
 // usage: compare_csv REFERENCE ACTUAL [--default RTOL:ATOL] [--tol COLUMN=RTOL:ATOL]...
-//                    [--at-most COLUMN=RTOL:ATOL]... [--ignore COLUMN]...
+//                    [--at-most COLUMN=RTOL:ATOL]... [--ignore COLUMN]... [--rows NAME,...]
 // A value passes if |actual - reference| <= atol + rtol |reference| (NaN equals NaN); an
 // --at-most column (a work counter such as IDA steps, where less is never a regression) passes
 // if actual <= reference + atol + rtol |reference|.
 // A column with a cell that is not a number (a run's name, e.g. `controller`) is compared as
 // text: the strings must be equal, tolerances do not apply (--ignore does).
+// --rows keeps only the reference rows whose first cell is one of the names, in the order
+// given (a run of one controller against a stored table of several).
 // Exit status: 0 all values within tolerance, 1 a mismatch (every one is listed), 2 usage or
 // file errors.
 #include <cmath>
@@ -18,6 +20,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -36,7 +39,7 @@ struct Table {
 [[noreturn]] void usage_error(const std::string& msg) {
   std::cerr << "compare_csv: " << msg
             << "\nusage: compare_csv REFERENCE ACTUAL [--default RTOL:ATOL] [--tol COLUMN=RTOL:ATOL]... "
-               "[--at-most COLUMN=RTOL:ATOL]... [--ignore COLUMN]...\n";
+               "[--at-most COLUMN=RTOL:ATOL]... [--ignore COLUMN]... [--rows NAME,...]\n";
   std::exit(2);
 }
 
@@ -96,6 +99,7 @@ int main(int argc, char** argv) {
   std::pair<double, double> default_tol{0.0, 0.0};
   std::map<std::string, std::pair<double, double>> tols;
   std::set<std::string> ignored, upper_bound_only;
+  std::vector<std::string> kept_rows;  // --rows: empty keeps every reference row
   for (int i = 3; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) usage_error("option '" + arg + "' needs a value");
@@ -113,11 +117,30 @@ int main(int argc, char** argv) {
       }
     } else if (arg == "--ignore") {
       ignored.insert(value);
+    } else if (arg == "--rows") {
+      kept_rows = split(value);
+      if (kept_rows.empty()) usage_error("--rows needs NAME[,NAME...]");
     } else {
       usage_error("unknown option '" + arg + "'");
     }
   }
-  const Table ref = read(ref_path), act = read(act_path);
+  Table ref = read(ref_path);
+  const Table act = read(act_path);
+  if (!kept_rows.empty()) {
+    std::vector<std::vector<Cell>> rows;
+    for (const std::string& name : kept_rows) {
+      bool found = false;
+      for (const auto& row : ref.rows) {
+        if (!row.empty() && row.front().text == name) {
+          rows.push_back(row);
+          found = true;
+          break;
+        }
+      }
+      if (!found) usage_error("--rows: '" + name + "' is not the first cell of a row of '" + ref_path + "'");
+    }
+    ref.rows = std::move(rows);
+  }
   if (ref.columns != act.columns) {
     std::cerr << "compare_csv: the columns differ between '" << ref_path << "' and '" << act_path << "'\n";
     return 1;
