@@ -5,9 +5,13 @@
 //   daectl list [--markdown]
 //
 // Exit status: 0 success; 1 a run-time failure (output not writable, the simulation failed:
-// the CSV is left as <name>.csv.partial); 2 bad input (command line or scenario: nothing runs).
+// the CSV is left as <name>.csv.partial); 2 bad input (command line or scenario: nothing runs);
+// 130 / 143 interrupted by SIGINT / SIGTERM (the CSV is left as <name>.csv.partial).
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +22,8 @@
 #include "daectl/io/metrics_table.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/version.hpp"
+#include "harness/output_files.hpp"
+#include "harness/progress_line.hpp"
 #include "scenario/scenario.hpp"
 
 namespace {
@@ -25,6 +31,23 @@ namespace {
 namespace fs = std::filesystem;
 using daectl::scenario::Scenario;
 using daectl::scenario::ScenarioError;
+
+/// The signal that asked the run to stop (0: none). The handler only stores it; the run's
+/// monitor sees it at the next sample and ends the run there.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void request_stop(int signal) { g_stop_signal = signal; }
+
+/// SIGINT and SIGTERM stop the run at the next sample; a second one terminates at once
+/// (SA_RESETHAND restores the default action).
+void install_stop_handlers() {
+  struct sigaction action {};
+  action.sa_handler = request_stop;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 int report(const ScenarioError& e) {
   for (const std::string& p : e.problems()) std::cerr << "daectl: error: " << p << "\n";
@@ -63,12 +86,22 @@ int run_command(const std::string& file, const std::vector<std::string>& sets, s
   const std::string name = daectl::scenario::run_name(s);
   if (out.empty()) out = (fs::path("out") / name).string();
   if (!prepare_output_directory(out)) return 1;
+  const daectl::harness::OutputDirectorySnapshot before(out);
+  install_stop_handlers();
+  // The progress line goes to a terminal only (nothing extra in a pipe or a log file).
+  daectl::harness::ProgressLine progress(std::cout, isatty(STDOUT_FILENO) == 1, daectl::scenario::duration(s));
+  const daectl::harness::RunMonitor monitor = [&progress](double t) {
+    if (g_stop_signal != 0) return daectl::sim::LoopDecision::kStop;
+    progress.update(t);
+    return daectl::sim::LoopDecision::kContinue;
+  };
   try {
     std::ofstream resolved(fs::path(out) / "resolved.toml");
     resolved << daectl::scenario::resolved_toml(s, file);
     resolved.close();
     if (!resolved) throw std::runtime_error("cannot write '" + (fs::path(out) / "resolved.toml").string() + "'");
-    const daectl::analysis::MetricSet metrics = daectl::scenario::run(s, out);
+    const daectl::analysis::MetricSet metrics = daectl::scenario::run(s, out, monitor);
+    progress.clear();
     std::cout << "daectl " << DAECTL_VERSION_STRING << ": " << file << " (model " << s.model << "), scenario loaded and validated in "
               << load_ms << " ms\n\n";
     daectl::io::MetricsTable table("controller");
@@ -76,17 +109,20 @@ int run_command(const std::string& file, const std::vector<std::string>& sets, s
     table.print(std::cout, 30, 16);
     std::cout << "\nwrote " << out << "/{" << name << ".csv,metrics.csv,resolved.toml}\n";
     return 0;
+  } catch (const daectl::harness::RunInterrupted& e) {
+    progress.clear();
+    std::cerr << "daectl: interrupted by " << (g_stop_signal == SIGTERM ? "SIGTERM" : "SIGINT") << " at t = " << e.time()
+              << " s\n";
+    before.report_incomplete("daectl", std::cerr, {"metrics.csv"});
+    return 128 + (g_stop_signal == SIGTERM ? SIGTERM : SIGINT);
   } catch (const daectl::sim::SimulationError& e) {
+    progress.clear();
     std::cerr << "daectl: simulation failed: " << e.what() << "\n";
   } catch (const std::exception& e) {
+    progress.clear();
     std::cerr << "daectl: error: " << e.what() << "\n";
   }
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(out, ec)) {
-    if (entry.path().extension() == ".partial") {
-      std::cerr << "daectl: incomplete output left in " << entry.path().string() << "\n";
-    }
-  }
+  before.report_incomplete("daectl", std::cerr, {"metrics.csv"});
   return 1;
 }
 

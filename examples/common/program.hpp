@@ -10,6 +10,7 @@
 #include <string>
 
 #include "daectl/sim/closed_loop.hpp"
+#include "harness/output_files.hpp"
 
 namespace daectl::examples {
 
@@ -32,9 +33,11 @@ inline bool prepare_output_directory(const std::string& dir) {
   return true;
 }
 
-/// Runs `body()`; reports any exception with the CSV files left incomplete in `out`.
+/// Runs `body()`; reports any exception with the CSV files it left incomplete in `out` (and
+/// renames an earlier run's complete file beside one of them to `<file>.previous`).
 template <class Body>
 int run_reporting_errors(const std::string& program, const std::string& out, Body&& body) {
+  const harness::OutputDirectorySnapshot before(out);
   try {
     body();
     return 0;
@@ -43,12 +46,7 @@ int run_reporting_errors(const std::string& program, const std::string& out, Bod
   } catch (const std::exception& e) {
     std::cerr << program << ": error: " << e.what() << "\n";
   }
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
-    if (entry.path().extension() == ".partial") {
-      std::cerr << program << ": incomplete output left in " << entry.path().string() << "\n";
-    }
-  }
+  before.report_incomplete(program, std::cerr);
   return 1;
 }
 

@@ -616,6 +616,10 @@ std::string run_name(const Scenario& s) {
   return std::visit([](const auto& e) { return e.run.name; }, s.experiment);
 }
 
+double duration(const Scenario& s) {
+  return std::visit([](const auto& e) { return e.run.duration; }, s.experiment);
+}
+
 analysis::MetricSet run(const Scenario& s, const std::filesystem::path& out_dir, const harness::RunMonitor& monitor) {
   return std::visit([&](const auto& e) { return harness::run(e, out_dir, monitor); }, s.experiment);
 }

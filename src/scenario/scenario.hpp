@@ -48,6 +48,9 @@ std::string resolved_toml(const Scenario& s, const std::string& origin);
 /// The run's name (the experiment's `name`).
 std::string run_name(const Scenario& s);
 
+/// The run's simulated time [s] (`duration_s`).
+double duration(const Scenario& s);
+
 /// Runs it (harness::run of the model) into `out_dir`; `monitor` sees every sample's time and
 /// may stop the run (harness::RunInterrupted).
 analysis::MetricSet run(const Scenario& s, const std::filesystem::path& out_dir, const harness::RunMonitor& monitor = {});

@@ -6,6 +6,7 @@
 #   harness.bad_input.*      exit 2, the message, no CSV
 #   harness.unwritable_out   exit 1
 #   harness.docs_keys        docs/scenarios.md lists exactly the keys of `daectl list`
+#   harness.interrupted_by_sig{INT,TERM}, harness.failed_run_outputs  incomplete output is marked
 set(_daectl $<TARGET_FILE:daectl_cli>)
 set(_scenarios "${PROJECT_SOURCE_DIR}/scenarios")
 set(_delta_tols "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
@@ -64,3 +65,16 @@ add_test(NAME harness.docs_keys
 
 set_tests_properties(harness.backstepping_figure8_metrics harness.dsc_smc_figure8_metrics harness.resolved_roundtrip
   ${_harness_tests} harness.unwritable_out harness.docs_keys PROPERTIES LABELS harness TIMEOUT 120)
+
+# SIGINT / SIGTERM stop a run with exit 130 / 143 and the CSV left .partial; a failed run into a
+# folder of an earlier run reports only its own .partial and renames the earlier outputs.
+foreach(_signal INT TERM)
+  add_test(NAME harness.interrupted_by_sig${_signal}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
+            ${CMAKE_BINARY_DIR}/harness/interrupt_${_signal} ${_signal})
+  list(APPEND _harness_run_tests harness.interrupted_by_sig${_signal})
+endforeach()
+add_test(NAME harness.failed_run_outputs
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/failed_run_outputs.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
+          ${CMAKE_BINARY_DIR}/harness/failed_run_outputs)
+set_tests_properties(${_harness_run_tests} harness.failed_run_outputs PROPERTIES LABELS harness TIMEOUT 60)
