@@ -271,13 +271,13 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
   foreach(_example delta_compare delta_backstepping delta_dsc_smc arm_force_position pkm_compare)
     add_test(NAME example.${_example}.help
       COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}> "-DARGS=--help" -DEXPECT_EXIT=0
-              "-DEXPECT_STDOUT=usage: ${_example}" -P "${_expect_exit}")
+              "-DEXPECT_STDOUT=Usage: ${_example}" -P "${_expect_exit}")
     add_test(NAME example.${_example}.unknown_option
       COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}> "-DARGS=--no-such-option" -DEXPECT_EXIT=2
-              "-DEXPECT_STDERR=unknown option.*usage: ${_example}" -P "${_expect_exit}")
+              "-DEXPECT_STDERR=unknown option.*Usage: ${_example}" -P "${_expect_exit}")
     add_test(NAME example.${_example}.malformed_value
       COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}> "-DARGS=--duration;ten" -DEXPECT_EXIT=2
-              "-DEXPECT_STDERR=expected a finite number.*usage" -P "${_expect_exit}")
+              "-DEXPECT_STDERR=expected a finite number.*Usage" -P "${_expect_exit}")
     # A path below a regular file can never be created, even as root.
     add_test(NAME example.${_example}.unwritable_out
       COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}>

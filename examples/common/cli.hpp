@@ -1,145 +1,108 @@
 #pragma once
-// Minimal command-line parsing shared by the example programs.
+// The example programs' command line, parsed by CLI11 (Debian libcli11-dev), the parser of the
+// `daectl` program too.
 //
 // Conventions (README.md, docs/examples.md): `--name value` or `--name=value`; `--help`
-// prints usage and exits 0; an unknown option, a missing or malformed value prints the
-// error and the usage to stderr and exits 2.
+// prints the usage and exits 0; an unknown option, a missing or malformed value prints the
+// error and the usage to stderr and exits 2. Numbers must be finite; a choice must be one of
+// its values; a switch takes no value; every option shows its default in the usage.
 
+#include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
 #include <cstdlib>
-#include <functional>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace daectl::examples {
 
 class OptionParser {
  public:
-  OptionParser(std::string program, std::string summary) : program_(std::move(program)), summary_(std::move(summary)) {}
+  OptionParser(std::string program, std::string summary)
+      : program_(std::move(program)), app_(std::make_unique<CLI::App>(std::move(summary), program_)) {
+    app_->allow_extras();  // reported by parse_or_exit as "unknown option", with the usage
+    app_->get_formatter()->column_width(34);
+  }
 
-  void add(std::string name, std::string value_name, std::string help, double* target) {
-    options_.push_back({std::move(name), std::move(value_name), std::move(help), format_default(*target),
-                        [target](const std::string& text, std::string& error) {
-                          double value = 0.0;
-                          const char* end = text.data() + text.size();
-                          const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-                          if (ec != std::errc() || ptr != end || !std::isfinite(value)) {
-                            error = "expected a finite number, got '" + text + "'";
-                            return false;
-                          }
-                          *target = value;
-                          return true;
-                        }});
+  void add(const std::string& name, const std::string& value_name, const std::string& help, double* target) {
+    app_->add_option("--" + name, *target, with_default(help, format_default(*target)))
+        ->type_name(value_name)
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+              double value = 0.0;
+              const char* end = text.data() + text.size();
+              const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+              if (ec != std::errc() || ptr != end || !std::isfinite(value)) return "expected a finite number, got '" + text + "'";
+              return {};
+            },
+            ""));
   }
-  void add(std::string name, std::string value_name, std::string help, std::uint64_t* target) {
-    options_.push_back({std::move(name), std::move(value_name), std::move(help), std::to_string(*target),
-                        [target](const std::string& text, std::string& error) {
-                          std::uint64_t value = 0;
-                          const char* end = text.data() + text.size();
-                          const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-                          if (ec != std::errc() || ptr != end) {
-                            error = "expected a non-negative integer, got '" + text + "'";
-                            return false;
-                          }
-                          *target = value;
-                          return true;
-                        }});
+  void add(const std::string& name, const std::string& value_name, const std::string& help, std::uint64_t* target) {
+    app_->add_option("--" + name, *target, with_default(help, std::to_string(*target)))
+        ->type_name(value_name)
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+              std::uint64_t value = 0;
+              const char* end = text.data() + text.size();
+              const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+              if (ec != std::errc() || ptr != end) return "expected a non-negative integer, got '" + text + "'";
+              return {};
+            },
+            ""));
   }
-  void add(std::string name, std::string value_name, std::string help, std::string* target) {
-    options_.push_back({std::move(name), std::move(value_name), std::move(help), *target,
-                        [target](const std::string& text, std::string&) {
-                          *target = text;
-                          return true;
-                        }});
+  void add(const std::string& name, const std::string& value_name, const std::string& help, std::string* target) {
+    app_->add_option("--" + name, *target, with_default(help, *target))->type_name(value_name);
   }
   /// An option whose value must be one of `choices`.
-  void add_choice(std::string name, std::string help, std::string* target, std::vector<std::string> choices) {
+  void add_choice(const std::string& name, const std::string& help, std::string* target, std::vector<std::string> choices) {
     std::string value_name;
     for (const auto& c : choices) value_name += (value_name.empty() ? "" : "|") + c;
-    options_.push_back({std::move(name), value_name, std::move(help), *target,
-                        [target, choices](const std::string& text, std::string& error) {
-                          for (const auto& c : choices) {
-                            if (c == text) {
-                              *target = text;
-                              return true;
-                            }
-                          }
-                          error = "'" + text + "' is not one of the choices";
-                          return false;
-                        }});
+    app_->add_option("--" + name, *target, with_default(help, *target))
+        ->type_name(value_name)
+        ->check(CLI::Validator(
+            [choices, value_name](std::string& text) -> std::string {
+              for (const auto& c : choices) {
+                if (c == text) return {};
+              }
+              return "'" + text + "' is not one of " + value_name;
+            },
+            ""));
   }
   /// A switch without a value.
-  void add_flag(std::string name, std::string help, bool* target) {
-    options_.push_back({std::move(name), "", std::move(help), "", [target](const std::string&, std::string&) {
-                          *target = true;
-                          return true;
-                        }});
+  void add_flag(const std::string& name, const std::string& help, bool* target) {
+    app_->add_flag("--" + name, *target, help)->disable_flag_override();  // `--flag=value` is an error
   }
 
-  /// Parses argv; on --help prints usage and exits 0, on an error exits 2.
+  /// Parses argv; on --help prints the usage and exits 0, on an error exits 2.
   void parse_or_exit(int argc, char** argv) const {
-    for (int i = 1; i < argc; ++i) {
-      std::string arg = argv[i];
-      if (arg == "--help" || arg == "-h") {
-        print_usage(std::cout);
-        std::exit(0);
-      }
-      if (arg.rfind("--", 0) != 0) fail("unexpected argument '" + arg + "'");
-      std::string name = arg.substr(2);
-      std::string value;
-      bool has_inline_value = false;
-      if (const auto eq = name.find('='); eq != std::string::npos) {
-        value = name.substr(eq + 1);
-        name = name.substr(0, eq);
-        has_inline_value = true;
-      }
-      const Option* opt = find(name);
-      if (opt == nullptr) fail("unknown option '--" + name + "'");
-      if (opt->value_name.empty()) {
-        if (has_inline_value) fail("option '--" + name + "' takes no value");
-      } else if (!has_inline_value) {
-        if (i + 1 >= argc) fail("option '--" + name + "' needs a value (" + opt->value_name + ")");
-        value = argv[++i];
-      }
-      std::string error;
-      if (!opt->apply(value, error)) fail("option '--" + name + "': " + error);
+    try {
+      app_->parse(argc, argv);
+    } catch (const CLI::CallForHelp&) {
+      print_usage(std::cout);
+      std::exit(0);
+    } catch (const CLI::ParseError& e) {
+      fail(e.what());
+    }
+    const std::vector<std::string> extra = app_->remaining();
+    if (!extra.empty()) {
+      fail((extra.front().rfind("--", 0) == 0 ? "unknown option '" : "unexpected argument '") + extra.front() + "'");
     }
   }
 
-  void print_usage(std::ostream& os) const {
-    os << "usage: " << program_ << " [options]\n\n" << summary_ << "\n\noptions:\n";
-    for (const Option& o : options_) {
-      std::string left = "  --" + o.name + (o.value_name.empty() ? "" : " " + o.value_name);
-      if (left.size() < 30) left.resize(30, ' ');
-      os << left << " " << o.help;
-      if (!o.default_text.empty()) os << " (default: " << o.default_text << ")";
-      os << "\n";
-    }
-    os << "  --help                         print this help and exit\n";
-  }
+  void print_usage(std::ostream& os) const { os << app_->help(); }
 
  private:
-  struct Option {
-    std::string name, value_name, help, default_text;
-    std::function<bool(const std::string&, std::string&)> apply;
-  };
-
+  static std::string with_default(const std::string& help, const std::string& value) {
+    return value.empty() ? help : help + " (default: " + value + ")";
+  }
   static std::string format_default(double v) {
     std::ostringstream os;
     os << v;
     return os.str();
-  }
-  const Option* find(const std::string& name) const {
-    for (const Option& o : options_) {
-      if (o.name == name) return &o;
-    }
-    return nullptr;
   }
   [[noreturn]] void fail(const std::string& message) const {
     std::cerr << program_ << ": error: " << message << "\n\n";
@@ -147,8 +110,8 @@ class OptionParser {
     std::exit(2);
   }
 
-  std::string program_, summary_;
-  std::vector<Option> options_;
+  std::string program_;
+  std::unique_ptr<CLI::App> app_;
 };
 
 }  // namespace daectl::examples
