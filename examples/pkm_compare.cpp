@@ -5,46 +5,39 @@
 // points of Niu2015 Table 1 beside the paper's), writes pkm_compare_<controller>.csv (one row per
 // control sample, the forces held from that row to the next) and pkm_compare_metrics.csv.
 // docs/pkm-controllers.md explains the settings and the measured results.
-#include <array>
+//
+// A thin wrapper over the harness (src/harness/pkm_experiment.hpp): its flags map onto one
+// PkmExperiment per run, which harness::run_time_series runs, so `daectl run` of the matching
+// scenario (scenarios/pkm_*.toml) is the same implementation; the network is trained once.
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <limits>
-#include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "common/cli.hpp"
 #include "common/program.hpp"
-#include "daectl/analysis/slider_pkm_tracking_metrics.hpp"
 #include "daectl/approximation/rbf_text_format.hpp"
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
 #include "daectl/io/metrics_table.hpp"
-#include "daectl/io/sample_schema.hpp"
-#include "daectl/models/slider_pm3.hpp"
-#include "daectl/sim/closed_loop.hpp"
-#include "daectl/sim/loop_metrics.hpp"
 #include "daectl/trajectories/pkm_paths.hpp"
+#include "harness/pkm_experiment.hpp"
 
 namespace {
 
 using namespace daectl;
-using Model = models::SliderPm3<double>;
 using controllers::CompensatorAcceleration;
-using controllers::DecoupledNtsmc;
 using controllers::DntsmcGains;
-using controllers::NoCompensation;
-using controllers::PkmSmc;
 using controllers::PkmSmcGains;
-using controllers::RbfCompensation;
-using AdaptiveRbf = controllers::AdaptiveRbfCompensation<200>;
-using trajectories::PkmCircle;
-using trajectories::PkmSquare;
+using harness::PkmCompensatorKind;
+using harness::PkmControllerKind;
+using harness::PkmExperiment;
 
 struct Options {
   std::string out = "out";
@@ -66,147 +59,78 @@ struct Options {
   std::string save_network_file;  // save the trained network
 };
 
-/// One run: its name, its metrics and, on the square, the mean error at each Table 1 test point.
+/// One run: its name (the metrics table's column) and what the harness returned.
 struct Run {
   std::string name;
-  analysis::MetricSet metrics;
-  std::vector<Vector3d> test_point_errors;  // square only: measured − desired, mean over laps
+  harness::PkmRunResult result;
 };
 
-/// The reference input of the controllers: one of the two paths, a closed-form generator of
-/// `TaskSample`s (core/reference.hpp) given to the loop, which hands each sample to the law.
-struct TaskPath {
-  std::optional<PkmCircle> circle;
-  std::optional<PkmSquare> square;
-  [[nodiscard]] trajectories::TaskSample evaluate(double t) const noexcept {
-    return circle ? circle->evaluate(t) : square->evaluate(t);
+/// The experiment the options describe (src/harness/pkm_experiment.hpp), without the controller
+/// and compensator of a run: what `daectl run` runs for the equivalent scenario file
+/// (scenarios/pkm_*.toml), so the program and the harness are one implementation.
+PkmExperiment experiment(const Options& o) {
+  PkmExperiment e;
+  e.mismatch = o.mismatch;
+  e.disturbance.noise_sigma = Vector3d::Constant(o.noise);  // 0: no disturbance
+  e.disturbance.seed = o.seed;
+  if (o.path == "circle") {
+    e.reference = harness::PkmReferenceKind::kCircle;
+    e.start = harness::PkmStartPose::kNiu2015;  // §10: (0.015 m, 0.035 m, 0.518 rad), at rest
+    e.run.duration = o.duration > 0.0 ? o.duration : trajectories::PkmCircle(e.circle).period();
+  } else {
+    e.reference = harness::PkmReferenceKind::kSquare;
+    e.square.laps = static_cast<int>(o.laps);
+    e.start = harness::PkmStartPose::kPathStart;  // the experiment starts on the path, at rest
+    e.run.duration = o.duration > 0.0
+                         ? o.duration
+                         : std::ceil(trajectories::PkmSquare(e.square).duration() / o.sample_period) * o.sample_period;
   }
-};
+  e.run.sample_period = o.sample_period;
+  e.run.rtol = o.rtol;
+  e.transient = o.transient;
 
-/// Linear interpolation of the measured pose at the test-point times between two samples.
-class TestPointRecorder {
- public:
-  TestPointRecorder(const PkmSquare* square, double duration) : square_(square) {
-    if (square_ == nullptr) return;
-    const int laps = square_->params().laps;
-    for (int lap = 0; lap < laps; ++lap) {
-      for (const auto& tp : square_->test_points()) {
-        const double t = lap * square_->lap_duration() + tp.time;
-        if (t <= duration + 1e-12) times_.push_back({t, &tp});
-      }
-    }
-    sums_.assign(square_->test_points().size(), Vector3d::Zero());
-    counts_.assign(square_->test_points().size(), 0);
+  DntsmcGains g = o.gains == "printed"     ? DntsmcGains::printed()
+                  : o.gains == "corrected" ? DntsmcGains::corrected()
+                                           : DntsmcGains::working_set();
+  if (o.zu >= 0.0) g.intermediate_bound.setConstant(o.zu);
+  if (o.k > 0.0) g.k.setConstant(o.k);
+  PkmSmcGains sg;  // §8: the same λ, k and k_w as the DNTSMC
+  sg.lambda = g.lambda;
+  sg.k = g.k;
+  sg.switching_gain = g.switching_gain;
+  if (o.acceleration == "delayed") {
+    g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
+    sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
   }
-  void add(double t, const Vector3d& q) {
-    if (square_ == nullptr) return;
-    while (next_ < times_.size() && times_[next_].first <= t + 1e-12) {
-      const double tp = times_[next_].first;
-      Vector3d qi = q;
-      if (have_prev_ && t > t_prev_) qi = q_prev_ + (q - q_prev_) * ((tp - t_prev_) / (t - t_prev_));
-      const std::size_t m = static_cast<std::size_t>(times_[next_].second - square_->test_points().data());
-      sums_[m] += qi - times_[next_].second->position;
-      ++counts_[m];
-      ++next_;
-    }
-    have_prev_ = true;
-    t_prev_ = t;
-    q_prev_ = q;
-  }
-  [[nodiscard]] std::vector<Vector3d> mean_errors() const {
-    std::vector<Vector3d> out;
-    for (std::size_t m = 0; m < sums_.size(); ++m) {
-      out.push_back(counts_[m] > 0 ? Vector3d(sums_[m] / counts_[m])
-                                   : Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
-    }
-    return out;
-  }
-
- private:
-  const PkmSquare* square_;
-  std::vector<std::pair<double, const trajectories::PkmSquareTestPoint*>> times_;
-  std::size_t next_ = 0;
-  std::vector<Vector3d> sums_;
-  std::vector<int> counts_;
-  bool have_prev_ = false;
-  double t_prev_ = 0.0;
-  Vector3d q_prev_ = Vector3d::Zero();
-};
-
-/// What one CSV row shows besides the loop sample: computed once per sample in the observer.
-template <class Sample>
-struct PkmRow {
-  const Sample& sample;
-  Vector3d generalized_force;  // τ = B(q) F, what the held slider forces apply now
-  Vector3d sliding;            // the law's sliding variables s1..s3
-};
-
-/// The PKM CSV (docs/examples.md, "PKM CSV columns"), each column declared once with what it
-/// reads: the pose q = [y, z, β], q̇, the reference the controller followed, the held slider
-/// forces F1..F4, τ = B(q) F and the sliding variables.
-template <class Sample>
-io::SampleSchema<PkmRow<Sample>> pkm_csv_schema() {
-  using Row = PkmRow<Sample>;
-  io::SampleSchema<Row> c;
-  const char* axes[] = {"y", "z", "beta"};
-  auto per_axis = [&](const char* prefix, const char* suffix, auto read) {
-    for (int i = 0; i < 3; ++i) {
-      c.add(std::string(prefix) + axes[i] + suffix, [read, i](const Row& r) { return read(r, i); });
-    }
-  };
-  c.add("t", [](const Row& r) { return r.sample.t; });
-  per_axis("", "", [](const Row& r, int i) { return r.sample.q[i]; });
-  per_axis("d", "", [](const Row& r, int i) { return r.sample.v[i]; });
-  per_axis("", "_d", [](const Row& r, int i) { return r.sample.reference.position[i]; });
-  c.add_indexed("F", 4, "", [](const Row& r, int i) { return r.sample.u[i]; });
-  c.add_indexed("tau", 3, "", [](const Row& r, int i) { return r.generalized_force[i]; });
-  c.add_indexed("s", 3, "", [](const Row& r, int i) { return r.sliding[i]; });
-  return c;
+  e.dntsmc = g;
+  e.smc = sg;
+  e.network_file = o.network_file;
+  return e;
 }
 
-template <class Controller>
-Run run(const std::string& name, const Controller& controller, const Model& plant, const TaskPath& path,
-        const Vector3d& q0, const Options& o, double duration) {
-  sim::LoopSettings s;
-  s.duration = duration;
-  s.sample_period = o.sample_period;
-  s.restart = sim::RestartPolicy::kShiftHistory;  // validated against re-initialization in tests/sim
-  s.ida.relative_tolerance = o.rtol;
-  s.ida.initial_step = 1e-6;
-  s.ida.max_steps_per_call = 100000;
-  s.tolerances.position = 1e-10;  // ≈ rtol × 10 mm
-  s.tolerances.velocity = 1e-8;
-  sim::Disturbances<3> d;
-  if (o.noise > 0.0) d.noise = WhiteNoise<3>(Vector3d::Constant(o.noise), o.seed);
-
-  using Sample = typename sim::ClosedLoop<Model, Controller, TaskPath>::Sample;
-  const std::string file = (std::filesystem::path(o.out) / ("pkm_compare_" + name + ".csv")).string();
-  io::SampleCsvWriter<PkmRow<Sample>> csv(file, pkm_csv_schema<Sample>());
-  analysis::SliderPkmTrackingMetrics tracking({.start_time = 0.0, .transient = o.transient});
-  TestPointRecorder points(path.square ? &*path.square : nullptr, duration);
-  const sim::LoopResult result = sim::simulate(plant, controller, path, q0, Vector3d::Zero(), d, s, [&](const Sample& smp) {
-    tracking.add(smp);  // with the reference sample the controller followed
-    points.add(smp.t, smp.q);
-    const auto terms = controller.terms(smp.t, typename Controller::Measurement{smp.q, smp.v, {}}, smp.controller_state,
-                                        smp.reference);
-    csv.write(PkmRow<Sample>{smp, plant.input_matrix(smp.q) * smp.u, terms.sliding});
-  });
-  csv.commit();
-  Run r{name, tracking.metrics(), points.mean_errors()};
-  sim::append_loop_metrics(r.metrics, result);
-  return r;
+/// One run of `base` with the given law and compensator through the harness: writes
+/// `<out>/pkm_compare_<name>.csv`.
+Run run(const PkmExperiment& base, const std::string& name, PkmControllerKind controller, PkmCompensatorKind compensator,
+        const controllers::CompensatorNetwork& network, const Options& o) {
+  PkmExperiment e = base;
+  e.run.name = name;
+  e.controller = controller;
+  e.compensator = compensator;
+  if (compensator == PkmCompensatorKind::kAdaptiveRbf) e.adapt_rate = o.adapt_rate;
+  const std::filesystem::path csv = std::filesystem::path(o.out) / ("pkm_compare_" + name + ".csv");
+  return {name, harness::run_time_series(e, network, csv)};
 }
 
 /// One column (CSV row) per controller: analysis::SliderPkmTrackingMetrics, then the loop's
 /// metrics (docs/examples.md, "Metrics").
 io::MetricsTable metrics_table(const std::vector<Run>& runs) {
   io::MetricsTable table("controller");
-  for (const Run& r : runs) table.add_run(r.name, r.metrics);
+  for (const Run& r : runs) table.add_run(r.name, r.result.metrics);
   return table;
 }
 
 /// Errors (measured − desired) at the 16 test points in the paper's units, beside Table 1.
-void print_test_points(const PkmSquare& square, const std::vector<Run>& runs) {
+void print_test_points(const std::vector<Run>& runs) {
   std::cout << "\nErrors at the Niu2015 Table 1 test points, measured - desired (mean over laps), y and z in mm, "
                "beta in deg\n";
   std::cout << std::left << std::setw(6) << "point";
@@ -226,16 +150,17 @@ void print_test_points(const PkmSquare& square, const std::vector<Run>& runs) {
   const double deg = 180.0 / 3.141592653589793;
   Vector3d paper_max_smc = Vector3d::Zero(), paper_max_dntsmc = Vector3d::Zero();
   std::vector<Vector3d> max_runs(runs.size(), Vector3d::Zero());
-  for (std::size_t m = 0; m < square.test_points().size(); ++m) {
-    const auto& tp = square.test_points()[m];
-    const auto ps = trajectories::paper_error(tp, trajectories::PaperController::kSmc);
-    const auto pd = trajectories::paper_error(tp, trajectories::PaperController::kDntsmc);
+  const std::vector<harness::PkmTestPointError>& points = runs.front().result.test_points;
+  for (std::size_t m = 0; m < points.size(); ++m) {
+    const harness::PkmTestPointError& tp = points[m];
+    const auto ps = trajectories::paper_error(tp.paper, trajectories::PaperController::kSmc);
+    const auto pd = trajectories::paper_error(tp.paper, trajectories::PaperController::kDntsmc);
     paper_max_smc = paper_max_smc.cwiseMax(Vector3d(std::abs(ps.y_mm), std::abs(ps.z_mm), std::abs(ps.beta_deg)));
     paper_max_dntsmc = paper_max_dntsmc.cwiseMax(Vector3d(std::abs(pd.y_mm), std::abs(pd.z_mm), std::abs(pd.beta_deg)));
     std::cout << std::left << std::setw(6) << tp.label << "   " << cell(ps.y_mm, ps.z_mm, ps.beta_deg) << "   "
               << cell(pd.y_mm, pd.z_mm, pd.beta_deg);
     for (std::size_t k = 0; k < runs.size(); ++k) {
-      const Vector3d e = runs[k].test_point_errors[m];
+      const Vector3d e = runs[k].result.test_points[m].mean_error;
       const Vector3d paper_units(1e3 * e[0], 1e3 * e[1], deg * e[2]);
       max_runs[k] = max_runs[k].cwiseMax(paper_units.cwiseAbs());
       std::cout << "   " << cell(paper_units[0], paper_units[1], paper_units[2]);
@@ -248,13 +173,14 @@ void print_test_points(const PkmSquare& square, const std::vector<Run>& runs) {
   std::cout << "\n(paper text: DNTSMC max 0.67 mm, 0.52 mm, 0.24 deg; SMC 0.85 mm, 0.99 mm, 0.33 deg)\n";
 }
 
-controllers::CompensatorNetwork compensator_network(const Model& model, const Options& o) {
+/// The network of all runs, loaded or trained once (on the controllers' nominal model).
+controllers::CompensatorNetwork compensator_network(const PkmExperiment& base, const Options& o) {
   if (!o.network_file.empty()) {
     controllers::CompensatorNetwork net = controllers::CompensatorNetwork::load_from_file(o.network_file);
     std::cout << "compensator: loaded " << o.network_file << " (" << net.num_centres() << " centres)\n";
     return net;
   }
-  const auto fit = controllers::train_compensator(model);
+  const auto fit = harness::train_compensator_network(base);
   std::cout << std::setprecision(4) << "compensator: RBF, 200 centres, b = 2, trained on 2100 samples of tau_cc + G; "
             << "validation rms (900 samples) = (" << fit.validation.rms.transpose() << ") [N, N, N m]\n";
   if (!o.save_network_file.empty()) {
@@ -265,58 +191,28 @@ controllers::CompensatorNetwork compensator_network(const Model& model, const Op
 }
 
 void run_all(const Options& o) {
-  const Model model;  // the controllers' nominal model
-  const Model plant(model.params().with_inertia_scale(1.0 + o.mismatch));
-  TaskPath path;
-  Vector3d q0;
-  double duration = o.duration;
-  if (o.path == "circle") {
-    path.circle.emplace();
-    q0 = Model::reference_initial_pose();  // §10: (0.015 m, 0.035 m, 0.518 rad), at rest
-    if (duration == 0.0) duration = path.circle->period();
-  } else {
-    trajectories::PkmSquareParams sp;
-    sp.laps = static_cast<int>(o.laps);
-    path.square.emplace(sp);
-    q0 = path.square->evaluate(0.0).position;  // the experiment starts on the path, at rest
-    if (duration == 0.0) duration = std::ceil(path.square->duration() / o.sample_period) * o.sample_period;
-  }
+  const PkmExperiment base = experiment(o);
+  const double duration = base.run.duration;
   const double samples = duration / o.sample_period;
   if (std::abs(samples - std::round(samples)) > 1e-9 * samples) {
     throw std::invalid_argument("--duration " + std::to_string(duration) + " is not a whole number of sample periods");
   }
-
-  DntsmcGains g = o.gains == "printed"     ? DntsmcGains::printed()
-                  : o.gains == "corrected" ? DntsmcGains::corrected()
-                                           : DntsmcGains::working_set();
-  if (o.zu >= 0.0) g.intermediate_bound.setConstant(o.zu);
-  if (o.k > 0.0) g.k.setConstant(o.k);
-  PkmSmcGains sg;  // §8: the same λ, k and k_w as the DNTSMC
-  sg.lambda = g.lambda;
-  sg.k = g.k;
-  sg.switching_gain = g.switching_gain;
-  if (o.acceleration == "delayed") {
-    g.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
-    sg.compensator_acceleration = CompensatorAcceleration::kDelayedMeasured;
-  }
-  const controllers::CompensatorNetwork network = compensator_network(model, o);
-  const RbfCompensation rbf(network);
+  const DntsmcGains& g = base.dntsmc;
+  const controllers::CompensatorNetwork network = compensator_network(base, o);
   std::cout << "PKM " << o.path << ", " << duration << " s, Ts = " << o.sample_period * 1e3 << " ms, gains " << o.gains
             << ": gamma = " << g.gamma[0] << ", zu = " << g.intermediate_bound[0] << " m, Phi_z = " << g.boundary_layer[0]
             << ", k = " << g.k[0] << ", compensator acceleration input: " << o.acceleration
             << "\ndisturbance sigma = " << o.noise << " (seed " << o.seed << "), plant inertia x " << 1.0 + o.mismatch
             << ", rtol " << o.rtol << "; errors 'after' are over t >= " << o.transient << " s\n\n";
   std::vector<Run> runs;
-  runs.push_back(run("dntsmc_rbf", DecoupledNtsmc<RbfCompensation>(model, rbf, g), plant, path, q0, o, duration));
-  runs.push_back(
-      run("dntsmc_none", DecoupledNtsmc<NoCompensation>(model, NoCompensation{}, g), plant, path, q0, o, duration));
-  runs.push_back(run("smc_rbf", PkmSmc<RbfCompensation>(model, rbf, sg), plant, path, q0, o, duration));
+  runs.push_back(run(base, "dntsmc_rbf", PkmControllerKind::kDntsmc, PkmCompensatorKind::kRbf, network, o));
+  runs.push_back(run(base, "dntsmc_none", PkmControllerKind::kDntsmc, PkmCompensatorKind::kNone, network, o));
+  runs.push_back(run(base, "smc_rbf", PkmControllerKind::kSmc, PkmCompensatorKind::kRbf, network, o));
   if (o.adapt_rate > 0.0) {
-    runs.push_back(run("dntsmc_adaptive", DecoupledNtsmc<AdaptiveRbf>(model, AdaptiveRbf(network, o.adapt_rate), g),
-                       plant, path, q0, o, duration));
+    runs.push_back(run(base, "dntsmc_adaptive", PkmControllerKind::kDntsmc, PkmCompensatorKind::kAdaptiveRbf, network, o));
   }
   metrics_table(runs).print(std::cout, 38, 16);
-  if (path.square) print_test_points(*path.square, runs);
+  if (base.reference == harness::PkmReferenceKind::kSquare) print_test_points(runs);
   metrics_table(runs).write_csv((std::filesystem::path(o.out) / "pkm_compare_metrics.csv").string());
   std::cout << "\nwrote " << o.out << "/pkm_compare_{dntsmc_rbf,dntsmc_none,smc_rbf," << (o.adapt_rate > 0.0 ? "dntsmc_adaptive," : "")
             << "metrics}.csv\n";

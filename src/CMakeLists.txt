@@ -12,6 +12,8 @@ add_library(daectl_harness STATIC
   harness/delta_run.cpp
   harness/delta_schema.cpp
   harness/key_table.cpp
+  harness/pkm_run.cpp
+  harness/pkm_schema.cpp
   harness/output_files.cpp)
 target_include_directories(daectl_harness PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(daectl_harness PUBLIC daectl::sim PRIVATE daectl_warnings)
