@@ -52,8 +52,8 @@ Key<E> compensator_acceleration(bool dntsmc) {
 
 Key<E> network_file() {
   return B::string("network_file",
-                   "GaussianRbf text file of the trained network (pkm_compare --save-network writes one; relative: to the "
-                   "working directory); \"\": train it on the plant section's model as pkm_compare does",
+                   "the trained network (GaussianRbf text, as pkm_compare --save-network writes; relative to the working "
+                   "directory); \"\": train it on the plant's model",
                    DAECTL_FIELD(e.network_file));
 }
 
@@ -74,8 +74,8 @@ Schema<E> build() {
       B::real("mismatch", "", Range{-1.0, kInf, false, false},
               "plant masses and inertia = (1 + mismatch) x the controller's model (0.2: +20 %)", DAECTL_FIELD(e.mismatch)),
       B::choice<PkmStartPose>("start_pose",
-                              "initial pose at rest: niu2015 = (0.015 m, 0.035 m, 0.518 rad) (Niu2015 section 5, "
-                              "pkm_compare's circle), path_start = q_d(0) of the reference (pkm_compare's square)",
+                              "initial pose, at rest: niu2015 = (0.015 m, 0.035 m, 0.518 rad) of Niu2015 section 5, "
+                              "path_start = q_d(0) of the reference",
                               {{"niu2015", PkmStartPose::kNiu2015}, {"path_start", PkmStartPose::kPathStart}},
                               DAECTL_FIELD(e.start)),
       B::real("platform_mass_kg", "kg", kPositive, "m_p, centre of mass at O'", DAECTL_FIELD(e.model.platform_mass)),

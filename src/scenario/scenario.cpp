@@ -14,6 +14,7 @@
 
 #include "daectl/version.hpp"
 #include "harness/delta_schema.hpp"
+#include "harness/pkm_schema.hpp"
 
 namespace daectl::scenario {
 
@@ -442,6 +443,7 @@ ModelEntry model_entry(const Schema<Exp>& (*schema)()) {
 const std::vector<ModelEntry>& models() {
   static const std::vector<ModelEntry> entries = {
       model_entry(&harness::delta_schema),
+      model_entry(&harness::pkm_schema),
   };
   return entries;
 }
