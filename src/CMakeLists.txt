@@ -9,6 +9,8 @@
 # None of these is exported: daectl::daectl and daectl::sim pull no TOML or CLI dependency.
 
 add_library(daectl_harness STATIC
+  harness/arm_run.cpp
+  harness/arm_schema.cpp
   harness/delta_run.cpp
   harness/delta_schema.cpp
   harness/key_table.cpp

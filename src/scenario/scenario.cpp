@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "daectl/version.hpp"
+#include "harness/arm_schema.hpp"
 #include "harness/delta_schema.hpp"
 #include "harness/pkm_schema.hpp"
 
@@ -444,6 +445,7 @@ const std::vector<ModelEntry>& models() {
   static const std::vector<ModelEntry> entries = {
       model_entry(&harness::delta_schema),
       model_entry(&harness::pkm_schema),
+      model_entry(&harness::arm_schema),
   };
   return entries;
 }

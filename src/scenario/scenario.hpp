@@ -12,13 +12,14 @@
 #include <vector>
 
 #include "daectl/analysis/metric_set.hpp"
+#include "harness/arm_experiment.hpp"
 #include "harness/delta_experiment.hpp"
 #include "harness/pkm_experiment.hpp"
 
 namespace daectl::scenario {
 
 /// One experiment of any registered model (one alternative per model).
-using Experiment = std::variant<harness::DeltaExperiment, harness::PkmExperiment>;
+using Experiment = std::variant<harness::DeltaExperiment, harness::ArmExperiment, harness::PkmExperiment>;
 
 /// Bad input: every problem found, each as "<where>: <message>" (where = file:line:column or
 /// "--set <arg>"). `daectl` prints them and exits 2.
