@@ -3,13 +3,14 @@
 // sampled controller, with or without the sinusoidal joint perturbation). Prints a metrics
 // table and writes one CSV per variant plus arm_force_position_metrics.csv (one row per
 // variant; docs/arm-force-position.md).
+// Each variant is one harness::ArmExperiment run by the harness (src/harness/arm_run.cpp), the
+// run `daectl run scenarios/arm_<variant>.toml` makes: one implementation.
 // A wall out of reach, or one on which the reference path leaves the workspace, stops the
 // program before any simulation with exit status 1 and the offending field on stderr.
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
-#include <iomanip>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -17,20 +18,15 @@
 
 #include "common/cli.hpp"
 #include "common/program.hpp"
-#include "daectl/analysis/force_position_tracking_metrics.hpp"
-#include "daectl/controllers/sampled_force_sensor.hpp"
+#include "daectl/analysis/metric_set.hpp"
 #include "daectl/controllers/tsm_force_position.hpp"
 #include "daectl/io/metrics_table.hpp"
-#include "daectl/io/sample_schema.hpp"
-#include "daectl/sim/closed_loop.hpp"
-#include "daectl/sim/loop_metrics.hpp"
+#include "harness/arm_experiment.hpp"
 
 namespace {
 
 using namespace daectl;
-using controllers::TsmForcePosition;
 using controllers::TsmForcePositionGains;
-using Arm = TsmForcePosition::Arm;
 
 struct Options {
   std::string out = "out";
@@ -62,45 +58,6 @@ struct Run {
   analysis::MetricSet metrics;
 };
 
-/// One CSV row: what the observer reads of a loop sample, computed once (the two controller
-/// set-ups, with and without the force sensor, have different sample types).
-struct ArmRow {
-  double t = 0.0;
-  Vector<double, 2> q, v;           // joint angles [rad] and rates [rad/s]
-  Vector<double, 2> x, x_d;         // end effector and its reference [m]
-  double lambda = 0.0, lambda_d = 0.0;  // contact multiplier and its reference [N·m²]
-  Vector<double, 2> u;              // joint torques held from t on [N·m]
-  double residual = 0.0;            // φ(q) [m]
-  double contact_force = 0.0;       // λ / (J_φ J_φᵀ): the normal force on the wall [N]
-};
-
-/// The arm CSV (docs/examples.md, "Arm CSV columns"), each column declared once with what it reads.
-io::SampleSchema<ArmRow> arm_csv_schema() {
-  io::SampleSchema<ArmRow> c;
-  c.add("t", [](const ArmRow& r) { return r.t; });
-  c.add_indexed("q", 2, "", [](const ArmRow& r, int i) { return r.q(i); });
-  c.add_indexed("dq", 2, "", [](const ArmRow& r, int i) { return r.v(i); });
-  c.add("x", [](const ArmRow& r) { return r.x(0); });
-  c.add("y", [](const ArmRow& r) { return r.x(1); });
-  c.add("x_d", [](const ArmRow& r) { return r.x_d(0); });
-  c.add("y_d", [](const ArmRow& r) { return r.x_d(1); });
-  c.add("lambda", [](const ArmRow& r) { return r.lambda; });
-  c.add("lambda_d", [](const ArmRow& r) { return r.lambda_d; });
-  c.add_indexed("u", 2, "", [](const ArmRow& r, int i) { return r.u(i); });
-  c.add("phi", [](const ArmRow& r) { return r.residual; });
-  c.add("contact_force_n", [](const ArmRow& r) { return r.contact_force; });
-  return c;
-}
-
-models::InclinedWall<double> wall(const Options& o) { return models::InclinedWall<double>(o.wall_slope, o.wall_x); }
-
-Arm plant_arm(const Options& o) {
-  models::PlanarArmParams<2> p = models::PlanarArmParams<2>::two_link_paper();
-  p.link_mass *= 1.0 + o.mismatch;
-  p.com_inertia *= 1.0 + o.mismatch;
-  return Arm(p, wall(o));
-}
-
 const std::vector<Variant>& all_variants() {
   static const std::vector<Variant> variants = {
       {"continuous", false, controllers::ParameterEstimate::kNominal, false},
@@ -112,77 +69,42 @@ const std::vector<Variant>& all_variants() {
   return variants;
 }
 
-Run run(const Variant& v, const Options& o) {
-  const Arm model(models::PlanarArmParams<2>::two_link_paper(), wall(o));  // the controller's nominal model (ParraVega2001 Table I)
-  const Arm plant = plant_arm(o);
-  const trajectories::WallTrajectory reference(model);
-  const TsmForcePositionGains gains = [&] {
-    TsmForcePositionGains g = v.sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{};
-    g.estimate = v.estimate;
-    g.sigma_slope = o.sigma_slope;
-    g.desired_surface = o.desired_surface == "o2" ? controllers::DesiredSurface::kTerminal : controllers::DesiredSurface::kExponential;
-    return g;
-  }();
-  const TsmForcePosition controller(model, gains);
-  controller.check_partition(reference);  // the partition of §5 stays regular along the path
-  const double theta_w = model.surface().slope_angle();
-  const Vector<double, 2> x0 =
-      reference.at(0.0).cartesian + 0.05 * Vector<double, 2>(-std::cos(theta_w), std::sin(theta_w));
-  const Vector<double, 2> q0 = plant.inverse_kinematics(x0);
-
-  sim::LoopSettings s;
-  s.duration = o.duration;
-  s.sample_period = o.sample_period;
-  s.mode = v.sampled ? sim::ControllerMode::kSampled : sim::ControllerMode::kContinuous;
+/// The variant as a harness experiment (src/harness/arm_experiment.hpp): what `daectl run`
+/// runs for scenarios/arm_<variant>.toml with these flags.
+harness::ArmExperiment experiment(const Variant& v, const Options& o) {
+  harness::ArmExperiment e;  // the nominal model (ParraVega2001 Table I), the default wall path
+  e.run.name = v.name;
+  e.run.duration = o.duration;
+  e.run.sample_period = o.sample_period;
+  e.run.mode = v.sampled ? harness::LoopMode::kSampled : harness::LoopMode::kContinuous;
   // Re-initialize at every sample: on this loop the history shift is not reliable (it lets
   // force errors of ≈ 1 through around t ≈ 5 s that re-initialization does not show;
   // docs/ida-sampled-loops.md, "Limits").
-  s.restart = sim::RestartPolicy::kReinitialize;
-  s.ida.initial_step = 1e-7;
-  s.ida.relative_tolerance = o.rtol;
-  s.ida.max_steps_per_call = 100000;
-  s.tolerances.position = 1e-11;
-  s.tolerances.velocity = 1e-9;
-  s.tolerances.controller_state = 1e-9;
-  sim::Disturbances<2> d;
-  if (v.perturbed) d.smooth.add(Vector<double, 2>::Constant(o.perturbation), 1.0);
-  if (o.noise > 0.0) d.noise = WhiteNoise<2>(Vector<double, 2>::Constant(o.noise), o.seed);
+  e.run.restart = harness::RestartKind::kReinit;
+  e.run.rtol = o.rtol;
+  e.mismatch = o.mismatch;
+  e.wall_slope = o.wall_slope;
+  e.wall_x = o.wall_x;
+  e.gains = v.sampled ? TsmForcePositionGains::sampled_set() : TsmForcePositionGains{};
+  e.gains.estimate = v.estimate;
+  e.gains.sigma_slope = o.sigma_slope;
+  e.gains.desired_surface =
+      o.desired_surface == "o2" ? controllers::DesiredSurface::kTerminal : controllers::DesiredSurface::kExponential;
+  // --force-measurement acts on the sampled variants only (§9.1).
+  e.force_measurement = !v.sampled || o.force_measurement == "consistent" ? harness::ArmForceMeasurement::kConsistent
+                        : o.force_measurement == "previous"              ? harness::ArmForceMeasurement::kPreviousSample
+                                                                         : harness::ArmForceMeasurement::kAtSample;
+  // P = p0 sin t on both joints
+  if (v.perturbed) e.disturbance.sinusoids.push_back({.amplitude = Vector<double, 2>::Constant(o.perturbation)});
+  e.disturbance.noise_sigma = Vector<double, 2>::Constant(o.noise);  // 0: no noise
+  e.disturbance.seed = o.seed;
+  return e;
+}
 
-  const std::string path = (std::filesystem::path(o.out) / ("arm_force_position_" + v.name + ".csv")).string();
-  io::SampleCsvWriter<ArmRow> csv(path, arm_csv_schema());
-  analysis::ForcePositionTrackingMetrics<2> tracking(
-      {.start_time = 0.0, .transient = 2.0, .torque_jump_from = 1.0, .settle_band = 1e-6, .sample_period = o.sample_period});
-  auto observe = [&](const auto& smp) {
-    const trajectories::ArmWallReference& ref = smp.reference;  // the sample the controller followed
-    ArmRow row;
-    row.t = smp.t;
-    row.q = smp.q;
-    row.v = smp.v;
-    row.x = plant.forward_kinematics(smp.q);
-    row.x_d = ref.cartesian;
-    row.lambda = smp.lambda(0);
-    row.lambda_d = ref.force;
-    row.u = smp.u;
-    row.residual = smp.constraint_residual;
-    // The normal force on the wall [N]: λ / (J_φ J_φᵀ) (docs/planar-arm-model.md).
-    row.contact_force = smp.lambda(0) / plant.constraint_jacobian(smp.q).squaredNorm();
-    tracking.add(row.t, row.x, row.x_d, row.lambda, row.lambda_d, row.u);
-    csv.write(row);
-  };
-  // Sampled variants with a measured force (--force-measurement) break the λ/U loop of §9.1.
-  const sim::LoopResult result = [&] {
-    if (v.sampled && o.force_measurement != "consistent") {
-      const controllers::SampledForceSensor<TsmForcePosition> sensor(
-          controller, o.force_measurement == "previous" ? controllers::ForceMeasurement::kPreviousSample
-                                                        : controllers::ForceMeasurement::kAtSampleBeforeUpdate);
-      return sim::simulate(plant, sensor, reference, q0, Vector<double, 2>::Zero(), d, s, observe);
-    }
-    return sim::simulate(plant, controller, reference, q0, Vector<double, 2>::Zero(), d, s, observe);
-  }();
-  csv.commit();
-  Run r{v.name, tracking.metrics()};
-  sim::append_loop_metrics(r.metrics, result);
-  return r;
+/// One variant through the harness: <out>/arm_force_position_<variant>.csv and its metrics.
+Run run(const Variant& v, const Options& o) {
+  const std::filesystem::path csv = std::filesystem::path(o.out) / ("arm_force_position_" + v.name + ".csv");
+  return {v.name, harness::run_time_series(experiment(v, o), csv)};
 }
 
 /// One column (CSV row) per variant run, named as its CSV file arm_force_position_<variant>.csv.
