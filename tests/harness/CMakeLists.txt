@@ -78,3 +78,57 @@ add_test(NAME harness.failed_run_outputs
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/failed_run_outputs.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
           ${CMAKE_BINARY_DIR}/harness/failed_run_outputs)
 set_tests_properties(${_harness_run_tests} harness.failed_run_outputs PROPERTIES LABELS harness TIMEOUT 60)
+
+# ---------------------------------------------------------------------------------------------
+# Arm on the wall (model "arm_on_wall", src/harness/arm_*; scenarios/arm_*.toml): label harness,
+# each test a fraction of a second.
+#   harness.arm_<variant>_metrics  `daectl run` of a variant's scenario over 3 s reproduces its
+#                                  row of tests/data/arm_force_position_{sampled,continuous}_metrics.csv
+#                                  with the tolerances of regression.arm_force_position_* (tests/CMakeLists.txt:
+#                                  the IDA counters of the sampled loop to 25 %, of the continuous one not compared)
+#   harness.arm_resolved_roundtrip run -> resolved.toml -> run: byte-identical CSV (sampled, a
+#                                  measured force, noise, a decimated CSV)
+#   harness.arm_bad_input.*        exit 2, the message naming the key, no output: a wall out of
+#                                  reach; a measured force with mode = "continuous"
+set(_arm_harness_tols "--default;1e-5:0;--tol;max_cartesian_error_m=1e-4:1e-9;--tol;rms_cartesian_error_m=1e-4:1e-9;--tol;max_force_error_Nm2=1e-4:1e-5;--tol;rms_force_error_Nm2=1e-4:1e-5;--tol;settling_time_s=0:0.0021;--tol;max_torque_jump_Nm=0:4e-4;--tol;max_constraint_residual_m=0:1e-9;--ignore;wall_us_per_sample")
+set(_arm_sampled_counters "--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:200;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20")
+set(_arm_continuous_counters "--ignore;ida_steps;--ignore;ida_residual_evals;--ignore;ida_jacobian_evals;--ignore;ida_error_test_failures;--ignore;ida_convergence_failures")
+set(_arm_tests "")
+foreach(_variant sampled sampled_pert continuous)
+  if(_variant MATCHES "^sampled")
+    set(_arm_reference arm_force_position_sampled_metrics.csv)
+    set(_arm_counters "${_arm_sampled_counters}")
+  else()
+    set(_arm_reference arm_force_position_continuous_metrics.csv)
+    set(_arm_counters "${_arm_continuous_counters}")
+  endif()
+  add_test(NAME harness.arm_${_variant}_metrics
+    COMMAND "${CMAKE_COMMAND}" -DEXE=${_daectl}
+            "-DARGS=run;${_scenarios}/arm_${_variant}.toml;--set;duration_s=3"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/arm_${_variant}
+            -DRESULT=metrics.csv
+            -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/data/${_arm_reference}
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=${_arm_harness_tols};${_arm_counters};--rows;${_variant}"
+            -P "${PROJECT_SOURCE_DIR}/tests/regression/compare_example.cmake")
+  list(APPEND _arm_tests harness.arm_${_variant}_metrics)
+endforeach()
+add_test(NAME harness.arm_resolved_roundtrip
+  COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} -DSCENARIO=${_scenarios}/arm_sampled_pert.toml
+          "-DSET=duration_s=0.5;output.every=7;controller.force_measurement=previous;controller.sigma_slope=500;disturbance.white_noise.sigma=[0.5,0.2];disturbance.white_noise.seed=3;disturbance.sinusoid[0].phase_rad=[0.3,0]"
+          -DNAME=sampled_pert -DOUT=${CMAKE_BINARY_DIR}/harness/arm_roundtrip
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/roundtrip.cmake")
+list(APPEND _arm_tests harness.arm_resolved_roundtrip)
+# x_w = 3 m: the wall passes 2.16 m from the base, the arm reaches 1.85 m (PlanarArm's check).
+set(_arm_bad_wall_out_of_reach "run;${_scenarios}/arm_sampled.toml;--set;plant.wall_x_m=3")
+set(_arm_bad_wall_out_of_reach_expect "--set plant\\.wall_x_m=3: plant\\.wall_x_m = 3\\.0 .*InclinedWall\\.x_intercept = 3 m .*the wall is out of reach")
+set(_arm_bad_measured_force_continuous "run;${_scenarios}/arm_continuous.toml;--set;controller.force_measurement=sample")
+set(_arm_bad_measured_force_continuous_expect "controller\\.force_measurement = \"sample\" with mode = \"continuous\"")
+foreach(_case wall_out_of_reach measured_force_continuous)
+  add_test(NAME harness.arm_bad_input.${_case}
+    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_arm_bad_${_case}}"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/arm_bad_${_case} "-DEXPECT_STDERR=${_arm_bad_${_case}_expect}"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
+  list(APPEND _arm_tests harness.arm_bad_input.${_case})
+endforeach()
+set_tests_properties(${_arm_tests} PROPERTIES LABELS harness TIMEOUT 120)
