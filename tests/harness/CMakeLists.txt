@@ -132,3 +132,63 @@ foreach(_case wall_out_of_reach measured_force_continuous)
   list(APPEND _arm_tests harness.arm_bad_input.${_case})
 endforeach()
 set_tests_properties(${_arm_tests} PROPERTIES LABELS harness TIMEOUT 120)
+
+# ---------------------------------------------------------------------------------------------
+# Slider PKM (model "slider_pkm", src/harness/pkm_*; scenarios/pkm_*.toml): label harness, each
+# test well under a second of simulation.
+#   harness.pkm_<run>_circle_metrics  `daectl run` of a circle scenario over 2 s reproduces its row
+#                                     of tests/data/pkm_compare_metrics.csv (pkm_compare's tolerances)
+#   harness.pkm_dntsmc_rbf_square_metrics  one lap of the square, transient 0, against its row of
+#                                     tests/data/pkm_compare_square_metrics.csv
+#   harness.pkm_square_test_points    the square writes <name>_test_points.csv, 16 points
+#   harness.pkm_resolved_roundtrip    run -> resolved.toml -> run: byte-identical CSV (adaptive RBF)
+#   harness.pkm_bad_input.*           exit 2, the message, no output: adaptive_rbf with smc; a
+#                                     network_file that does not exist
+set(_pkm_tols "--default;1e-4:1e-12;--tol;chattering_index_N_per_s=1e-3:0;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
+set(_pkm_tests "")
+foreach(_run dntsmc_rbf dntsmc_none smc_rbf)
+  add_test(NAME harness.pkm_${_run}_circle_metrics
+    COMMAND "${CMAKE_COMMAND}" -DEXE=${_daectl}
+            "-DARGS=run;${_scenarios}/pkm_${_run}_circle.toml;--set;duration_s=2"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/pkm_${_run}_circle
+            -DRESULT=metrics.csv
+            -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/data/pkm_compare_metrics.csv
+            -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+            "-DCOMPARE_ARGS=${_pkm_tols};--rows;${_run}"
+            -P "${PROJECT_SOURCE_DIR}/tests/regression/compare_example.cmake")
+  list(APPEND _pkm_tests harness.pkm_${_run}_circle_metrics)
+endforeach()
+# pkm_compare --path square --laps 1 --transient 0: one lap is 6.709 s at Ts = 1 ms.
+set(_pkm_one_lap "--set;reference.laps=1;--set;metrics.transient_s=0;--set;duration_s=6.709")
+add_test(NAME harness.pkm_dntsmc_rbf_square_metrics
+  COMMAND "${CMAKE_COMMAND}" -DEXE=${_daectl}
+          "-DARGS=run;${_scenarios}/pkm_dntsmc_rbf_square.toml;${_pkm_one_lap}"
+          -DOUT=${CMAKE_BINARY_DIR}/harness/pkm_dntsmc_rbf_square
+          -DRESULT=metrics.csv
+          -DREFERENCE=${PROJECT_SOURCE_DIR}/tests/data/pkm_compare_square_metrics.csv
+          -DCOMPARE=$<TARGET_FILE:daectl_compare_csv>
+          "-DCOMPARE_ARGS=${_pkm_tols};--rows;dntsmc_rbf"
+          -P "${PROJECT_SOURCE_DIR}/tests/regression/compare_example.cmake")
+add_test(NAME harness.pkm_square_test_points
+  COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=run;${_scenarios}/pkm_dntsmc_rbf_square.toml;${_pkm_one_lap}"
+          -DOUT=${CMAKE_BINARY_DIR}/harness/pkm_square_test_points -DNAME=dntsmc_rbf -DPASSES=1
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/pkm_test_points.cmake")
+add_test(NAME harness.pkm_resolved_roundtrip
+  COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} -DSCENARIO=${_scenarios}/pkm_dntsmc_rbf_square.toml
+          "-DSET=duration_s=0.5;output.every=7;compensator.kind=adaptive_rbf;compensator.adapt_rate=0.5;compensator.leakage_per_s=0.1;controller.intermediate_rate=filtered;disturbance.sinusoid[0].amplitude=[0.5,0,0.01];disturbance.sinusoid[0].frequency_rad_per_s=20;disturbance.sinusoid[0].phase_rad=[0,0.3,0]"
+          -DNAME=dntsmc_rbf -DOUT=${CMAKE_BINARY_DIR}/harness/pkm_roundtrip
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/roundtrip.cmake")
+list(APPEND _pkm_tests harness.pkm_dntsmc_rbf_square_metrics harness.pkm_square_test_points harness.pkm_resolved_roundtrip)
+# A missing network file is bad input like any other value: exit 2 and nothing runs.
+set(_pkm_bad_adaptive_with_smc "run;${_scenarios}/pkm_smc_rbf_circle.toml;--set;compensator.kind=adaptive_rbf")
+set(_pkm_bad_adaptive_with_smc_expect "compensator\\.kind = \"adaptive_rbf\" needs controller\\.kind = \"dntsmc\", got controller\\.kind = \"smc\"")
+set(_pkm_bad_missing_network_file "run;${_scenarios}/pkm_dntsmc_rbf_circle.toml;--set;compensator.network_file=\"${CMAKE_BINARY_DIR}/harness/no_such_network.rbf\"")
+set(_pkm_bad_missing_network_file_expect "compensator\\.network_file = \"[^\"]*no_such_network\\.rbf\": rbf file '[^']*no_such_network\\.rbf': cannot open for reading")
+foreach(_case adaptive_with_smc missing_network_file)
+  add_test(NAME harness.pkm_bad_input.${_case}
+    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_pkm_bad_${_case}}"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/pkm_bad_${_case} "-DEXPECT_STDERR=${_pkm_bad_${_case}_expect}"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
+  list(APPEND _pkm_tests harness.pkm_bad_input.${_case})
+endforeach()
+set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
