@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -62,6 +63,23 @@ analysis::MetricSet run_with(const Controller& controller, const models::DeltaRo
   return metrics;
 }
 
+/// The start at rest: the pose of `plant.start_pose` and its joint angles by IK (throws
+/// std::invalid_argument naming the key when the pose is out of reach).
+Vector<double, 6> start_state(const DeltaExperiment& e, const models::DeltaRobotd& nominal, const DeltaReference& reference) {
+  try {
+    const Vector3d p_start = e.start == DeltaStartPose::kLarge
+                                 ? Vector3d(0.31, -0.01, -0.695)
+                                 : Vector3d(reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005));
+    Vector<double, 6> s0;
+    s0.head<3>() = models::inverse_kinematics(nominal, p_start);
+    s0.tail<3>() = p_start;
+    return s0;
+  } catch (const std::exception& ex) {
+    throw std::invalid_argument(std::string("plant.start_pose = \"") + (e.start == DeltaStartPose::kLarge ? "large" : "small") +
+                                "\": the start pose or the reference's start is out of reach of this robot: " + ex.what());
+  }
+}
+
 }  // namespace
 
 void validate(const DeltaExperiment& e) {
@@ -77,6 +95,14 @@ void validate(const DeltaExperiment& e) {
   s.validate();
   metric_settings(e, s).validate();
   (void)e.disturbance.build();  // the library checks σ, amplitudes, frequencies and phases
+  const models::DeltaRobotd nominal(e.model);
+  std::optional<DeltaReference> reference;
+  try {
+    reference.emplace(nominal, path(e));
+  } catch (const std::exception& ex) {
+    throw std::invalid_argument(std::string("reference: the path does not start inside the workspace of this robot: ") + ex.what());
+  }
+  (void)start_state(e, nominal, *reference);  // the start is reachable
 }
 
 analysis::MetricSet run_time_series(const DeltaExperiment& e, const std::filesystem::path& csv_path, const RunMonitor& monitor) {
@@ -84,12 +110,7 @@ analysis::MetricSet run_time_series(const DeltaExperiment& e, const std::filesys
   const models::DeltaRobotd nominal(e.model);
   const models::DeltaRobotd plant(e.model.with_inertia_scale(1.0 + e.mismatch));
   const DeltaReference reference(nominal, path(e));
-  const Vector3d p_start = e.start == DeltaStartPose::kLarge
-                               ? Vector3d(0.31, -0.01, -0.695)
-                               : Vector3d(reference.at(0.0).cartesian.position + Vector3d(0.01, -0.01, 0.005));
-  Vector<double, 6> s0;
-  s0.head<3>() = models::inverse_kinematics(nominal, p_start);
-  s0.tail<3>() = p_start;
+  const Vector<double, 6> s0 = start_state(e, nominal, reference);
 
   return e.controller == DeltaControllerKind::kBackstepping
              ? run_with(controllers::Backstepping(nominal, e.backstepping), plant, reference, s0, e, csv_path, monitor)

@@ -431,14 +431,36 @@ struct ModelEntry {
   std::function<Experiment(const toml::table&, Diagnostics&)> load;
   std::function<void(const Experiment&, std::ostream&)> write;
   std::function<void(std::ostream&, bool)> list;
+  /// The key path that sets a library field `member` (from a library message
+  /// "Struct.member = ...") in the chosen kinds, or "" when no key or several match.
+  std::function<std::string(const Experiment&, const std::string&)> key_for_field;
 };
+
+/// The key of the chosen kinds that sets a library field: its name is the field's name, or the
+/// field's name followed by a unit suffix (`duration` -> `duration_s`, `c1` -> `c1_per_s`).
+/// Only an unambiguous match counts; a repeated section gives its path without an index.
+template <class Exp>
+std::string key_for_field(const Schema<Exp>& schema, const Exp& e, const std::string& member) {
+  std::vector<std::string> found;
+  for (const Section<Exp>& section : schema.sections) {
+    const Kind<Exp>* kind = section.selected_kind(e);
+    if (kind == nullptr) continue;
+    for (const Key<Exp>& k : kind->keys) {
+      if (k.name == member || k.name.rfind(member + "_", 0) == 0) found.push_back(join_path(section.path, k.name));
+    }
+  }
+  return found.size() == 1 ? found.front() : std::string();
+}
 
 template <class Exp>
 ModelEntry model_entry(const Schema<Exp>& (*schema)()) {
   return ModelEntry{schema().model, schema().doc,
                     [schema](const toml::table& t, Diagnostics& d) { return Experiment(load_with(schema(), t, d)); },
                     [schema](const Experiment& x, std::ostream& os) { write_with(schema(), std::get<Exp>(x), os); },
-                    [schema](std::ostream& os, bool md) { list_with(schema(), os, md); }};
+                    [schema](std::ostream& os, bool md) { list_with(schema(), os, md); },
+                    [schema](const Experiment& x, const std::string& member) {
+                      return key_for_field(schema(), std::get<Exp>(x), member);
+                    }};
 }
 
 const std::vector<ModelEntry>& models() {
@@ -534,6 +556,37 @@ void apply_override(toml::table& root, const std::string& arg, std::map<std::str
   origin[dotted] = arg;
 }
 
+/// A message of the library's validation ("DntsmcGains.k = ...: must be ...", or the harness's
+/// "plant.mismatch = ...") blamed on the scenario key that sets the field: at the key's line,
+/// or on its --set argument, or (a default) on the file with the key named.
+void report_validation_error(const std::string& message, const ModelEntry& entry, const Experiment& e, const toml::table& root,
+                             Diagnostics& diag) {
+  std::string key;
+  const auto dot = message.find('.');
+  const auto end = message.find_first_of(" :=[");
+  if (dot != std::string::npos && end != std::string::npos && dot < end) {
+    const std::string owner = message.substr(0, dot), member = message.substr(dot + 1, end - dot - 1);
+    if (!owner.empty() && std::isupper(static_cast<unsigned char>(owner.front()))) {
+      key = entry.key_for_field(e, member);  // a library struct's field
+    } else {
+      key = message.substr(0, end);  // already a scenario key path
+    }
+  } else if (end != std::string::npos) {
+    key = entry.key_for_field(e, message.substr(0, end));  // a top-level key such as `name`
+  }
+  if (key.empty()) {
+    diag.add_plain(message);
+    return;
+  }
+  const toml::node* node = root.at_path(key).node();
+  if (node == nullptr) {
+    diag.add_plain(key + " (not given: its default): " + message);
+    return;
+  }
+  const bool same = message.rfind(key, 0) == 0;
+  diag.add(node->source(), key, same ? message : key + ": " + message);
+}
+
 Scenario load_table(toml::table& root, const std::string& source, const std::vector<std::string>& overrides) {
   std::map<std::string, std::string> origin;
   std::vector<std::string> problems;
@@ -568,8 +621,8 @@ Scenario load_table(toml::table& root, const std::string& source, const std::vec
   diag.throw_if_any();
   try {
     std::visit([](const auto& e) { harness::validate(e); }, s.experiment);
-  } catch (const std::invalid_argument& ex) {
-    diag.add_plain(ex.what());
+  } catch (const std::exception& ex) {  // invalid_argument, or a domain_error of a model's check
+    report_validation_error(ex.what(), *entry, s.experiment, root, diag);
   }
   diag.throw_if_any();
   return s;

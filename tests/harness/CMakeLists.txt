@@ -7,6 +7,7 @@
 #   harness.unwritable_out   exit 1
 #   harness.docs_keys        docs/scenarios.md lists exactly the keys of `daectl list`
 #   harness.interrupted_by_sig{INT,TERM}, harness.failed_run_outputs  incomplete output is marked
+#   harness.scenario_fuzz    mutated scenario files: refused with a line or key named, never a crash
 set(_daectl $<TARGET_FILE:daectl_cli>)
 set(_scenarios "${PROJECT_SOURCE_DIR}/scenarios")
 set(_delta_tols "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
@@ -78,6 +79,14 @@ add_test(NAME harness.failed_run_outputs
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/failed_run_outputs.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
           ${CMAKE_BINARY_DIR}/harness/failed_run_outputs)
 set_tests_properties(${_harness_run_tests} harness.failed_run_outputs PROPERTIES LABELS harness TIMEOUT 60)
+
+# A few hundred mutated scenario files (tests/harness/scenario_fuzz.cpp): each loads or is
+# refused with messages naming a line or a key; a sample through daectl exits 2 with no output.
+add_executable(daectl_scenario_fuzz scenario_fuzz.cpp)
+target_link_libraries(daectl_scenario_fuzz PRIVATE daectl_scenario daectl_warnings)
+add_test(NAME harness.scenario_fuzz
+  COMMAND daectl_scenario_fuzz ${_scenarios} ${_daectl} ${CMAKE_BINARY_DIR}/harness/fuzz)
+set_tests_properties(harness.scenario_fuzz PROPERTIES LABELS harness TIMEOUT 120)
 
 # ---------------------------------------------------------------------------------------------
 # Arm on the wall (model "arm_on_wall", src/harness/arm_*; scenarios/arm_*.toml): label harness,
