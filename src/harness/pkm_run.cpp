@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -16,6 +17,7 @@
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
+#include "daectl/core/status.hpp"
 #include "daectl/core/validation.hpp"
 #include "daectl/io/metrics_table.hpp"
 #include "daectl/io/sample_schema.hpp"
@@ -145,6 +147,38 @@ PkmRunResult run_with(const Controller& controller, const Model& plant, const Pk
   return r;
 }
 
+/// Niu2015 §5's pose (0.015 m, 0.035 m, 0.518 rad) or the path's start; the run starts there at rest.
+Vector3d start_pose(const PkmExperiment& e, const PkmPath& reference) {
+  return e.start == PkmStartPose::kNiu2015 ? Model::reference_initial_pose() : reference.evaluate(0.0).position;
+}
+
+std::string describe_pose(const Vector3d& q) {
+  std::ostringstream os;
+  os.precision(6);
+  os << "(" << q[0] << " m, " << q[1] << " m, " << q[2] << " rad)";
+  return os.str();
+}
+
+/// The reference's start and the start pose lie in the model's regular workspace (the run
+/// would otherwise fail at its first sample).
+void check_start(const PkmExperiment& e) {
+  const Model nominal(e.model);
+  const PkmPath reference = path(e);
+  const Vector3d qd0 = reference.evaluate(0.0).position;
+  if (const KinematicStatus st = nominal.check_singularity(qd0); st != KinematicStatus::kOk) {
+    throw std::invalid_argument(std::string("reference.kind = \"") +
+                                (e.reference == PkmReferenceKind::kCircle ? "circle" : "square") +
+                                "\": the path starts at q_d(0) = " + describe_pose(qd0) + ", where the plant's model reports " +
+                                std::string(to_string(st)));
+  }
+  const Vector3d q0 = start_pose(e, reference);
+  if (const KinematicStatus st = nominal.check_singularity(q0); st != KinematicStatus::kOk) {
+    throw std::invalid_argument(std::string("plant.start_pose = \"") +
+                                (e.start == PkmStartPose::kNiu2015 ? "niu2015" : "path_start") + "\": the run starts at q0 = " +
+                                describe_pose(q0) + ", where the plant's model reports " + std::string(to_string(st)));
+  }
+}
+
 template <class Controller>
 constexpr bool can_run_continuous() {
   return sim::ClosedLoop<Model, Controller, PkmPath>::kCanRunContinuous;
@@ -182,6 +216,7 @@ void validate_values(const PkmExperiment& e) {
   }
   metric_settings(e, s).validate();
   (void)e.disturbance.build();  // the library checks σ, amplitudes, frequencies and phases
+  check_start(e);
 }
 
 /// The network fits the compensator (the adaptive one needs exactly its centre count).
@@ -199,8 +234,7 @@ PkmRunResult run_checked(const PkmExperiment& e, const controllers::CompensatorN
   const Model nominal(e.model);
   const Model plant(e.model.with_inertia_scale(1.0 + e.mismatch));
   const PkmPath reference = path(e);
-  // Niu2015 §5's pose (0.015 m, 0.035 m, 0.518 rad) or the path's start, at rest.
-  const Vector3d q0 = e.start == PkmStartPose::kNiu2015 ? Model::reference_initial_pose() : reference.evaluate(0.0).position;
+  const Vector3d q0 = start_pose(e, reference);
   auto go = [&](const auto& controller) { return run_with(controller, plant, reference, q0, e, csv_path, monitor); };
   if (e.controller == PkmControllerKind::kDntsmc) {
     switch (e.compensator) {
