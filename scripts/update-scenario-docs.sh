@@ -3,9 +3,9 @@
 # ctest harness.docs_keys checks that they agree). Usage: scripts/update-scenario-docs.sh [DAECTL]
 # (default build/src/daectl).
 set -euo pipefail
-root="$(cd "$(dirname "$0")/.." && pwd)"
-daectl="${1:-$root/build/src/daectl}"
-doc="$root/docs/scenarios.md"
+daectl="$(realpath "${1:-$(dirname "$0")/../build/src/daectl}")"
+cd "$(dirname "$0")/.."
+doc=docs/scenarios.md
 listing="$("$daectl" list --markdown; echo x)"  # the x keeps trailing newlines
 listing="${listing%x}"
 begin='<!-- daectl list --markdown: begin -->'
@@ -18,4 +18,4 @@ tmp="$(mktemp)"
   sed -n "/^$end\$/,\$p" "$doc"
 } >"$tmp"
 mv "$tmp" "$doc"
-echo "updated $doc"
+echo "updated $doc from $daectl list --markdown"

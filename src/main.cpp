@@ -107,7 +107,9 @@ int run_command(const std::string& file, const std::vector<std::string>& sets, s
     daectl::io::MetricsTable table("controller");
     table.add_run(name, metrics);
     table.print(std::cout, 30, 16);
-    std::cout << "\nwrote " << out << "/{" << name << ".csv,metrics.csv,resolved.toml}\n";
+    std::string written;
+    for (const std::string& f : before.written_files()) written += (written.empty() ? "" : ",") + f;
+    std::cout << "\nwrote " << out << "/{" << written << "}\n";
     return 0;
   } catch (const daectl::harness::RunInterrupted& e) {
     progress.clear();

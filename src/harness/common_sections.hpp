@@ -77,7 +77,7 @@ std::pair<Section<E>, Section<E>> integrator_and_output_sections() {
   Section<E> integrator{"integrator", "experiment", "", "IDA (everything not listed: the library's defaults)", {}};
   Kind<E> ida{"ida", "", {}};
   ida.keys = {
-      B::real("rtol", "", Range{0.0, 1.0, false, false}, "IDA relative tolerance; the absolute tolerances follow from it",
+      B::real("rtol", "", Range{0.0, 1.0, false, false}, "IDA relative tolerance; the absolute tolerances are the model's (docs/scenarios.md, \"Integrator\")",
               DAECTL_FIELD(e.run.rtol)),
       B::template choice<RestartKind>(
           "restart", "at each sample: shift the BDF history by the input jump, continue blindly, or re-initialize",

@@ -27,6 +27,17 @@ bool OutputDirectorySnapshot::written_since(const fs::path& p) const {
   return !ec && now != it->second;
 }
 
+std::vector<std::string> OutputDirectorySnapshot::written_files() const {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code entry_ec;
+    if (it->is_regular_file(entry_ec) && written_since(it->path())) names.push_back(it->path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 std::vector<fs::path> OutputDirectorySnapshot::report_incomplete(const std::string& program, std::ostream& err,
                                                                  const std::vector<std::string>& outputs) const {
   std::vector<fs::path> partial;

@@ -25,6 +25,9 @@ class OutputDirectorySnapshot {
   /// deleted. `outputs` names further files the run would have written (e.g. its metrics
   /// table, written only at the end): an earlier run's copy of one is renamed the same way.
   /// Returns the partial files of this run.
+  /// The names of the regular files written since the snapshot, sorted (what a run produced).
+  [[nodiscard]] std::vector<std::string> written_files() const;
+
   std::vector<std::filesystem::path> report_incomplete(const std::string& program, std::ostream& err,
                                                        const std::vector<std::string>& outputs = {}) const;
 

@@ -95,7 +95,7 @@ struct DntsmcGains {
   Vector<double, 2> intermediate_bound{9e-3, 9e-3};       ///< zu1, zu2 [m] [choice, §9 item 2]
   Vector<double, 2> boundary_layer{0.5, 0.5};             ///< Φz1, Φz2 (units of s2, s3) [choice, §9 item 3]
   Vector3d k{200.0, 200.0, 200.0};                        ///< k_i [1/s] [choice at Ts = 1 ms, §9]
-  Vector3d switching_gain{20.0, 20.0, 20.0};              ///< k_wi [1/s] [source]
+  Vector3d switching_gain{20.0, 20.0, 20.0};              ///< k_wi [1/s²]: k_wi |ρ_i| has the units of ṡ_i (ρ_i is the integral of s_i) [source]
   Vector3d integral_leak{-1.0, -1.0, -1.0};               ///< k_fi ≤ 0 [1/s] [choice, §9 item 4]
   Vector3d adaptation_rate{10.0, 10.0, 10.0};             ///< σ_i [choice, §9 item 4]
   double singular_floor = 1e-9;                           ///< floor of |e − z| for γ < 1 [m or rad]
