@@ -145,12 +145,7 @@ Schema<E> build() {
   s.sections.push_back(std::move(reference));
 
   // --- disturbances, integrator, output
-  auto [noise, sinusoid] = disturbance_sections<E, 2>("the joint torques q = [q1, q2]", "N m");
-  s.sections.push_back(std::move(noise));
-  s.sections.push_back(std::move(sinusoid));
-  auto [integrator, output] = integrator_and_output_sections<E>();
-  s.sections.push_back(std::move(integrator));
-  s.sections.push_back(std::move(output));
+  add_disturbance_integrator_output<E, 2>(s, "the joint torques q = [q1, q2]", "N m");
 
   Section<E> metrics{"metrics", "experiment", "", "the force/position tracking metrics", {}};
   Kind<E> tracking{"force_position", "", {}};

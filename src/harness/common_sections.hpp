@@ -95,4 +95,16 @@ std::pair<Section<E>, Section<E>> integrator_and_output_sections() {
   return {std::move(integrator), std::move(output)};
 }
 
+/// Appends, in this order, [disturbance.white_noise], [[disturbance.sinusoid]], [integrator] and
+/// [output]: the sections every schema has between its reference and its metrics.
+template <class E, int N>
+void add_disturbance_integrator_output(Schema<E>& schema, const std::string& coordinates, const std::string& unit) {
+  auto [noise, sinusoid] = disturbance_sections<E, N>(coordinates, unit);
+  schema.sections.push_back(std::move(noise));
+  schema.sections.push_back(std::move(sinusoid));
+  auto [integrator, output] = integrator_and_output_sections<E>();
+  schema.sections.push_back(std::move(integrator));
+  schema.sections.push_back(std::move(output));
+}
+
 }  // namespace daectl::harness

@@ -101,12 +101,7 @@ Schema<E> build() {
   s.sections.push_back(std::move(reference));
 
   // --- disturbances, integrator, output
-  auto [noise, sinusoid] = disturbance_sections<E, 6>("s = [theta1..3, x, y, z]", "N m (theta1..3), N (x, y, z)");
-  s.sections.push_back(std::move(noise));
-  s.sections.push_back(std::move(sinusoid));
-  auto [integrator, output] = integrator_and_output_sections<E>();
-  s.sections.push_back(std::move(integrator));
-  s.sections.push_back(std::move(output));
+  add_disturbance_integrator_output<E, 6>(s, "s = [theta1..3, x, y, z]", "N m (theta1..3), N (x, y, z)");
 
   Section<E> metrics{"metrics", "experiment", "", "the tracking metrics", {}};
   Kind<E> tracking{"tracking", "", {}};

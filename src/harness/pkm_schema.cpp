@@ -224,12 +224,7 @@ Schema<E> build() {
   s.sections.push_back(std::move(reference));
 
   // --- disturbances, integrator, output
-  auto [noise, sinusoid] = disturbance_sections<E, 3>("tau_d on q = [y, z, beta]", "N (y, z), N m (beta)");
-  s.sections.push_back(std::move(noise));
-  s.sections.push_back(std::move(sinusoid));
-  auto [integrator, output] = integrator_and_output_sections<E>();
-  s.sections.push_back(std::move(integrator));
-  s.sections.push_back(std::move(output));
+  add_disturbance_integrator_output<E, 3>(s, "tau_d on q = [y, z, beta]", "N (y, z), N m (beta)");
 
   Section<E> metrics{"metrics", "experiment", "", "the tracking metrics", {}};
   Kind<E> tracking{"tracking", "", {}};
