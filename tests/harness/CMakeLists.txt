@@ -8,6 +8,7 @@
 #   harness.docs_keys        docs/scenarios.md lists exactly the keys of `daectl list`
 #   harness.interrupted_by_sig{INT,TERM}, harness.failed_run_outputs  incomplete output is marked
 #   harness.scenario_fuzz    mutated scenario files: refused with a line or key named, never a crash
+#   harness.scenario_equals_program.<scenario>  every shipped scenario = its program run (CSV bytes)
 set(_daectl $<TARGET_FILE:daectl_cli>)
 set(_scenarios "${PROJECT_SOURCE_DIR}/scenarios")
 set(_delta_tols "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
@@ -79,6 +80,39 @@ add_test(NAME harness.failed_run_outputs
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/failed_run_outputs.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
           ${CMAKE_BINARY_DIR}/harness/failed_run_outputs)
 set_tests_properties(${_harness_run_tests} harness.failed_run_outputs PROPERTIES LABELS harness TIMEOUT 60)
+
+# Every shipped scenario against the program run it describes (1 s): the same CSV, byte for
+# byte (tests/harness/scenario_equals_program.cmake).
+if(DAECTL_BUILD_EXAMPLES)
+  set(_equals "")
+  foreach(_law backstepping dsc_smc)
+    list(APPEND _equals "delta_${_law}_figure8|delta_${_law}|--duration,1|delta_${_law}.csv|${_law}"
+                        "delta_${_law}_circle|delta_${_law}|--duration,1,--trajectory,circle|delta_${_law}.csv|${_law}"
+                        "delta_${_law}_figure8_mismatch20|delta_${_law}|--duration,1,--mismatch,0.2|delta_${_law}.csv|${_law}")
+  endforeach()
+  foreach(_run dntsmc_rbf dntsmc_none smc_rbf)
+    list(APPEND _equals "pkm_${_run}_circle|pkm_compare|--duration,1|pkm_compare_${_run}.csv|${_run}"
+                        "pkm_${_run}_square|pkm_compare|--duration,1,--path,square|pkm_compare_${_run}.csv|${_run}")
+  endforeach()
+  foreach(_variant continuous continuous_robust continuous_pert sampled sampled_pert)
+    list(APPEND _equals "arm_${_variant}|arm_force_position|--duration,1,--variants,${_variant}|arm_force_position_${_variant}.csv|${_variant}")
+  endforeach()
+  foreach(_case IN LISTS _equals)
+    string(REPLACE "|" ";" _fields "${_case}")
+    list(GET _fields 0 _scenario)
+    list(GET _fields 1 _program)
+    list(GET _fields 2 _args)
+    list(GET _fields 3 _program_csv)
+    list(GET _fields 4 _name)
+    string(REPLACE "," ";" _args "${_args}")
+    add_test(NAME harness.scenario_equals_program.${_scenario}
+      COMMAND "${CMAKE_COMMAND}" -DPROGRAM=$<TARGET_FILE:${_program}> "-DPROGRAM_ARGS=${_args}" -DPROGRAM_CSV=${_program_csv}
+              -DDAECTL=${_daectl} -DSCENARIO=${_scenarios}/${_scenario}.toml -DSET=duration_s=1 -DNAME=${_name}
+              -DOUT=${CMAKE_BINARY_DIR}/harness/equals/${_scenario}
+              -P "${CMAKE_CURRENT_SOURCE_DIR}/scenario_equals_program.cmake")
+    set_tests_properties(harness.scenario_equals_program.${_scenario} PROPERTIES LABELS harness TIMEOUT 120)
+  endforeach()
+endif()
 
 # A few hundred mutated scenario files (tests/harness/scenario_fuzz.cpp): each loads or is
 # refused with messages naming a line or a key; a sample through daectl exits 2 with no output.
