@@ -333,6 +333,24 @@ TEST(RbfModel, ParameterConstructorValidates) {
   EXPECT_EQ(copy.evaluate(Eigen::Vector2d(0.4, 0.1)), net.evaluate(Eigen::Vector2d(0.4, 0.1)));
 }
 
+// A width whose square underflows would make −1/(2 b²) = −inf and every output a constant; a
+// network without centres computes nothing. Both are refused (issue 15, defect 8).
+TEST(RbfModel, TinyWidthsAndNoCentresAreRefused) {
+  const Small net = small_network();
+  Small::WidthVector tiny = net.widths();
+  tiny(2) = 1e-200;
+  EXPECT_EQ(invalid_argument_message(
+                [&] { Small(net.input_scaling(), net.output_scaling(), net.centres(), tiny, net.weights()); }),
+            "GaussianRbf.widths[2] = 1e-200: must be at least 1e-150 (1/(2 b^2) must be finite)");
+  const SmallDyn::CentreMatrix no_centres(0, 2);
+  const SmallDyn::WidthVector no_widths(0);
+  const SmallDyn::WeightMatrix bias_only = SmallDyn::WeightMatrix::Zero(1, 1);
+  EXPECT_EQ(invalid_argument_message([&] {
+              SmallDyn(net.input_scaling(), net.output_scaling(), no_centres, no_widths, bias_only);
+            }),
+            "GaussianRbf: a network needs at least one centre, got 0");
+}
+
 TEST(RbfSolver, WeightsSolveTheRidgeNormalEquations) {
   // W = (HᵀH + κI)⁻¹ HᵀỸ. With a narrow width and a large κ the normal matrix is well
   // conditioned, so an independent LDLT solve must agree with the stacked QR closely.
@@ -467,6 +485,51 @@ TEST(RbfTraining, InvalidArgumentsGiveClearErrors) {
 
 // --- save / load ------------------------------------------------------------------------------
 
+// save_to_file writes <path>.partial and renames it: a write that fails leaves the old file as it
+// was and no partial file, and the message names the path and the system's reason (issue 15,
+// defect 6). A directory in the way makes the rename fail; a missing folder makes the open fail.
+TEST(RbfFile, SaveIsAtomicAndNamesThePathAndTheReason) {
+  const Small net = small_network();
+  const fs::path dir = scratch_dir("rbf_atomic_save");
+  const fs::path good = dir / "net.rbf";
+  net.save_to_file(good.string());
+  std::ostringstream saved;
+  net.save(saved);
+  EXPECT_FALSE(fs::exists(dir / "net.rbf.partial"));
+
+  const fs::path blocked = dir / "blocked.rbf";
+  fs::create_directories(blocked / "inside");  // a non-empty directory: rename() onto it fails
+  std::string message;
+  try {
+    net.save_to_file(blocked.string());
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("cannot rename '" + (dir / "blocked.rbf.partial").string() + "' to '" + blocked.string() + "'"),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("is unchanged"), std::string::npos) << message;
+  EXPECT_FALSE(fs::exists(dir / "blocked.rbf.partial"));
+  EXPECT_TRUE(fs::is_directory(blocked / "inside"));
+
+  message.clear();
+  try {
+    net.save_to_file((dir / "no_such_folder" / "net.rbf").string());
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("cannot open '" + (dir / "no_such_folder" / "net.rbf.partial").string() + "' for writing: No such file or directory"),
+            std::string::npos)
+      << message;
+
+  // The good file is untouched by the failures.
+  std::ifstream in(good);
+  std::stringstream back;
+  back << in.rdbuf();
+  EXPECT_EQ(back.str(), saved.str());
+  fs::remove_all(dir);
+}
+
 TEST(RbfFile, ReloadedNetworkGivesBitIdenticalOutputs) {
   const Data d = compensator_data(3000, 42);
   const daectl::approximation::RbfDataSplit s = daectl::approximation::split_train_validation(d.x, d.y);
@@ -572,6 +635,7 @@ TEST(RbfFile, MalformedContentIsRejectedWithTheLineNumber) {
       {5, "output_max inf", "output maxima 0 is not finite ('inf')"},
       {6, "widths 0.4 -0.4 0.4", "width 1 must be positive, found -0.40000000000000002"},
       {6, "widths 0.4 0.4", "expected 3 widths, found 2"},
+      {6, "widths 0.4 1e-200 0.4", "width 1 must be at least 1e-150, found 9.9999999999999998e-201"},
       {8, "centre 2 0.5 0.5", "expected 'centre 1', found index 2"},
       {8, "centre x 0.5 0.5", "expected index 1 after 'centre', found 'x'"},
       {8, "centre 1 0.5 NaN", "centre coordinates 1 is not finite ('NaN')"},
@@ -593,6 +657,9 @@ TEST(RbfFile, MalformedContentIsRejectedWithTheLineNumber) {
   std::vector<std::string> huge = good;
   huge[1] = "sizes 2 1 99999999999";
   EXPECT_TRUE(rejected_at(load_error<SmallDyn>(join_lines(huge, huge.size())), 2, "implausible number of centres"));
+  std::vector<std::string> none = good;
+  none[1] = "sizes 2 1 0";
+  EXPECT_TRUE(rejected_at(load_error<SmallDyn>(join_lines(none, none.size())), 2, "a network needs at least one centre"));
   EXPECT_EQ(load_error<SmallDyn>(join_lines(good, good.size())), "");
 }
 

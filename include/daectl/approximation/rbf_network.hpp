@@ -258,7 +258,11 @@ class GaussianRbf {
                                   " centres need as many widths (found " + std::to_string(widths_.size()) +
                                   ") and one more weight row (found " + std::to_string(weights_.rows()) + ")");
     }
+    if (centres_.rows() < 1) throw std::invalid_argument("GaussianRbf: a network needs at least one centre, got 0");
     require("GaussianRbf.widths", widths_, positive_finite);
+    // −1/(2 b²) must be finite: b² may not underflow (b ≥ 1e-150; any useful width is ≫ that).
+    require("GaussianRbf.widths", widths_, [](double b) { return b >= 1e-150; },
+            "at least 1e-150 (1/(2 b^2) must be finite)");
   }
 
   /// scaling.max[k] ≥ scaling.min[k] for every k.

@@ -30,6 +30,9 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <istream>
 #include <ostream>
@@ -90,12 +93,28 @@ struct RbfTextFormat {
     if (!out) throw std::runtime_error("GaussianRbf::save: writing the network failed");
   }
 
+  /// Writes `<path>.partial` and renames it to `path` only when complete, so an existing file is
+  /// never truncated and a failed write (a full disk) never leaves a short file under `path`.
+  /// Throws std::runtime_error naming the path and the system's reason.
   static void save_to_file(const Network& net, const std::string& path) {
-    std::ofstream out(path, std::ios::out | std::ios::trunc);
-    if (!out) throw std::runtime_error("GaussianRbf::save_to_file: cannot open '" + path + "' for writing");
-    save(net, out);
+    const std::string partial = path + ".partial";
+    auto fail = [&](const std::string& what) {
+      const int err = errno;
+      std::remove(partial.c_str());
+      throw std::runtime_error("GaussianRbf::save_to_file: " + what + ": " + std::strerror(err) + " ('" + path +
+                               "' is unchanged)");
+    };
+    errno = 0;
+    std::ofstream out(partial, std::ios::out | std::ios::trunc);
+    if (!out) fail("cannot open '" + partial + "' for writing");
+    try {
+      save(net, out);
+    } catch (const std::runtime_error&) {
+      fail("writing '" + partial + "' failed");
+    }
     out.close();
-    if (!out) throw std::runtime_error("GaussianRbf::save_to_file: writing '" + path + "' failed");
+    if (!out) fail("writing '" + partial + "' failed");
+    if (std::rename(partial.c_str(), path.c_str()) != 0) fail("cannot rename '" + partial + "' to '" + path + "'");
   }
 
   /// Bytes from the read position to the end of a seekable stream; −1 if it cannot tell.
@@ -163,6 +182,8 @@ struct RbfTextFormat {
           rd.fail("the file has " + std::to_string(sizes[2]) + " centres, this network type has " +
                   std::to_string(Network::kNumCentres));
         }
+      } else if (sizes[2] < 1) {
+        rd.fail("a network needs at least one centre, found 0");
       } else if (sizes[2] > kRbfMaxCentres) {
         rd.fail("implausible number of centres " + std::to_string(sizes[2]) + " (limit " +
                 std::to_string(kRbfMaxCentres) + ")");
@@ -207,6 +228,9 @@ struct RbfTextFormat {
     for (Eigen::Index j = 0; j < m; ++j) {
       if (!(p.widths(j) > 0.0)) {
         rd.fail("width " + std::to_string(j) + " must be positive, found " + exact_text(p.widths(j)));
+      }
+      if (!(p.widths(j) >= 1e-150)) {  // the network's own bound: −1/(2 b²) must be finite
+        rd.fail("width " + std::to_string(j) + " must be at least 1e-150, found " + exact_text(p.widths(j)));
       }
     }
     typename Network::InputVector c;
