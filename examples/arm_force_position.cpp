@@ -7,6 +7,7 @@
 // run `daectl run scenarios/arm_<variant>.toml` makes: one implementation.
 // A wall out of reach, or one on which the reference path leaves the workspace, stops the
 // program before any simulation with exit status 1 and the offending field on stderr.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -22,6 +23,7 @@
 #include "daectl/controllers/tsm_force_position.hpp"
 #include "daectl/io/metrics_table.hpp"
 #include "harness/arm_experiment.hpp"
+#include "harness/stop_signal.hpp"
 
 namespace {
 
@@ -104,7 +106,7 @@ harness::ArmExperiment experiment(const Variant& v, const Options& o) {
 /// One variant through the harness: <out>/arm_force_position_<variant>.csv and its metrics.
 Run run(const Variant& v, const Options& o) {
   const std::filesystem::path csv = std::filesystem::path(o.out) / ("arm_force_position_" + v.name + ".csv");
-  return {v.name, harness::run_time_series(experiment(v, o), csv)};
+  return {v.name, harness::run_time_series(experiment(v, o), csv, harness::stop_on_signal())};
 }
 
 /// One column (CSV row) per variant run, named as its CSV file arm_force_position_<variant>.csv.
@@ -179,6 +181,22 @@ int main(int argc, char** argv) {
       }
       if (!found) usage_error("--variants: unknown variant '" + name + "'");
     }
+  }
+  if (std::find(selected.begin(), selected.end(), true) == selected.end()) {
+    usage_error("--variants '" + o.variants + "' selects no variant");
+  }
+  for (std::size_t i = 0; i < all_variants().size(); ++i) {  // what daectl check checks: wall, path, partition
+    if (!selected[i]) continue;
+    try {
+      harness::validate(experiment(all_variants()[i], o));
+    } catch (const std::exception& e) {
+      usage_error(std::string("the options describe an experiment the library refuses: ") + e.what());
+    }
+  }
+  bool any_sampled = false;
+  for (std::size_t i = 0; i < all_variants().size(); ++i) any_sampled = any_sampled || (selected[i] && all_variants()[i].sampled);
+  if (o.force_measurement != "consistent" && !any_sampled) {
+    usage_error("--force-measurement " + o.force_measurement + " applies to the sampled variants, and none is selected");
   }
   if (!examples::prepare_output_directory(o.out)) return 1;
   return examples::run_reporting_errors("arm_force_position", o.out, [&] {

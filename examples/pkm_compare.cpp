@@ -28,6 +28,7 @@
 #include "daectl/io/metrics_table.hpp"
 #include "daectl/trajectories/pkm_paths.hpp"
 #include "harness/pkm_experiment.hpp"
+#include "harness/stop_signal.hpp"
 
 namespace {
 
@@ -76,7 +77,10 @@ PkmExperiment experiment(const Options& o) {
   if (o.path == "circle") {
     e.reference = harness::PkmReferenceKind::kCircle;
     e.start = harness::PkmStartPose::kNiu2015;  // §10: (0.015 m, 0.035 m, 0.518 rad), at rest
-    e.run.duration = o.duration > 0.0 ? o.duration : trajectories::PkmCircle(e.circle).period();
+    // 0: one period, rounded up to whole samples (as the square's length below)
+    e.run.duration = o.duration > 0.0 ? o.duration
+                                      : std::ceil(trajectories::PkmCircle(e.circle).period() / o.sample_period - 1e-9) *
+                                            o.sample_period;
   } else {
     e.reference = harness::PkmReferenceKind::kSquare;
     e.square.laps = static_cast<int>(o.laps);
@@ -118,7 +122,7 @@ Run run(const PkmExperiment& base, const std::string& name, PkmControllerKind co
   e.compensator = compensator;
   if (compensator == PkmCompensatorKind::kAdaptiveRbf) e.adapt_rate = o.adapt_rate;
   const std::filesystem::path csv = std::filesystem::path(o.out) / ("pkm_compare_" + name + ".csv");
-  return {name, harness::run_time_series(e, network, csv)};
+  return {name, harness::run_time_series(e, network, csv, harness::stop_on_signal())};
 }
 
 /// One column (CSV row) per controller: analysis::SliderPkmTrackingMetrics, then the loop's
@@ -270,11 +274,21 @@ int main(int argc, char** argv) {
   if (!(o.transient >= 0.0 && std::isfinite(o.transient))) usage_error("--transient must be non-negative");
   if (!(o.rtol > 0.0 && o.rtol < 1e-3)) usage_error("--rtol must be in (0, 1e-3)");
   if (!(o.adapt_rate >= 0.0 && std::isfinite(o.adapt_rate))) usage_error("--adapt-rate must be non-negative");
+  if (!o.network_file.empty() && !o.save_network_file.empty()) {
+    usage_error("--save-network saves the network trained in this run; with --network nothing is trained");
+  }
   if (o.duration > 0.0) {
     const double samples = o.duration / o.sample_period;
     if (std::abs(samples - std::round(samples)) > 1e-9 * samples) {
       usage_error("--duration must be a whole number of sample periods");
     }
+  }
+  try {  // what daectl check checks (the path and the start in the workspace); the network is read later
+    PkmExperiment e = experiment(o);
+    e.network_file.clear();
+    harness::validate(e);
+  } catch (const std::exception& e) {
+    usage_error(std::string("the options describe an experiment the library refuses: ") + e.what());
   }
   if (!examples::prepare_output_directory(o.out)) return 1;
   return examples::run_reporting_errors("pkm_compare", o.out, [&] { run_all(o); });

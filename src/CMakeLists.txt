@@ -16,7 +16,8 @@ add_library(daectl_harness STATIC
   harness/key_table.cpp
   harness/pkm_run.cpp
   harness/pkm_schema.cpp
-  harness/output_files.cpp)
+  harness/output_files.cpp
+  harness/stop_signal.cpp)
 target_include_directories(daectl_harness PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(daectl_harness PUBLIC daectl::sim PRIVATE daectl_warnings)
 

@@ -11,7 +11,6 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +23,7 @@
 #include "daectl/version.hpp"
 #include "harness/output_files.hpp"
 #include "harness/progress_line.hpp"
+#include "harness/stop_signal.hpp"
 #include "scenario/scenario.hpp"
 
 namespace {
@@ -31,23 +31,6 @@ namespace {
 namespace fs = std::filesystem;
 using daectl::scenario::Scenario;
 using daectl::scenario::ScenarioError;
-
-/// The signal that asked the run to stop (0: none). The handler only stores it; the run's
-/// monitor sees it at the next sample and ends the run there.
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void request_stop(int signal) { g_stop_signal = signal; }
-
-/// SIGINT and SIGTERM stop the run at the next sample; a second one terminates at once
-/// (SA_RESETHAND restores the default action).
-void install_stop_handlers() {
-  struct sigaction action {};
-  action.sa_handler = request_stop;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
-}
 
 int report(const ScenarioError& e) {
   for (const std::string& p : e.problems()) std::cerr << "daectl: error: " << p << "\n";
@@ -87,14 +70,13 @@ int run_command(const std::string& file, const std::vector<std::string>& sets, s
   if (out.empty()) out = (fs::path("out") / name).string();
   if (!prepare_output_directory(out)) return 1;
   const daectl::harness::OutputDirectorySnapshot before(out);
-  install_stop_handlers();
+  daectl::harness::install_stop_handlers();
   // The progress line goes to a terminal only (nothing extra in a pipe or a log file).
   daectl::harness::ProgressLine progress(std::cout, isatty(STDOUT_FILENO) == 1, daectl::scenario::duration(s));
-  const daectl::harness::RunMonitor monitor = [&progress](double t) {
-    if (g_stop_signal != 0) return daectl::sim::LoopDecision::kStop;
+  const daectl::harness::RunMonitor monitor = daectl::harness::stop_on_signal([&progress](double t) {
     progress.update(t);
     return daectl::sim::LoopDecision::kContinue;
-  };
+  });
   try {
     std::ofstream resolved(fs::path(out) / "resolved.toml");
     resolved << daectl::scenario::resolved_toml(s, file);
@@ -113,10 +95,9 @@ int run_command(const std::string& file, const std::vector<std::string>& sets, s
     return 0;
   } catch (const daectl::harness::RunInterrupted& e) {
     progress.clear();
-    std::cerr << "daectl: interrupted by " << (g_stop_signal == SIGTERM ? "SIGTERM" : "SIGINT") << " at t = " << e.time()
-              << " s\n";
+    std::cerr << "daectl: interrupted by " << daectl::harness::stop_signal_name() << " at t = " << e.time() << " s\n";
     before.report_incomplete("daectl", std::cerr, {"metrics.csv"});
-    return 128 + (g_stop_signal == SIGTERM ? SIGTERM : SIGINT);
+    return 128 + daectl::harness::stop_signal();
   } catch (const daectl::sim::SimulationError& e) {
     progress.clear();
     std::cerr << "daectl: simulation failed: " << e.what() << "\n";

@@ -303,18 +303,47 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
             -DEXPECT_EXIT=1 "-DEXPECT_STDERR=t = .*P = \\(.*incomplete output left in .*\\.csv\\.partial"
             -P "${_expect_exit}")
   set_tests_properties(example.delta_compare.unreachable_reference_is_reported PROPERTIES LABELS example TIMEOUT 60)
+  # Options that would be silently ignored or do nothing are usage errors (issue 15, defect 8);
+  # the PKM's default length (one circle period) is rounded up to whole samples, not blamed on an
+  # option never given; an overflowing law names the overflow, not a "non-finite ... ok" (defect 7).
+  set(_usage_cases
+    "arm_force_position|no_variant|--variants=|--variants"
+    "arm_force_position|force_measurement_without_sampled_variant|--variants,continuous,--force-measurement,sample|applies to the sampled variants"
+    "pkm_compare|network_and_save_network|--network,a.rbf,--save-network,b.rbf|with --network nothing is trained")
+  foreach(_case IN LISTS _usage_cases)
+    string(REPLACE "|" ";" _f "${_case}")
+    list(GET _f 0 _example)
+    list(GET _f 1 _name)
+    list(GET _f 2 _args)
+    list(GET _f 3 _expect)
+    string(REPLACE "," ";" _args "${_args}")
+    add_test(NAME example.${_example}.${_name}
+      COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:${_example}> "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/usage_${_name};${_args}"
+              -DEXPECT_EXIT=2 "-DEXPECT_STDERR=${_expect}.*Usage: ${_example}" -P "${_expect_exit}")
+    set_tests_properties(example.${_example}.${_name} PROPERTIES LABELS example TIMEOUT 60)
+  endforeach()
+  add_test(NAME example.pkm_compare.default_length_rounds_to_whole_samples
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:pkm_compare>
+            "-DARGS=--sample-period;0.003;--out;${CMAKE_BINARY_DIR}/regression/pkm_coarse" -DEXPECT_EXIT=0
+            "-DEXPECT_STDOUT=PKM circle, 4.002 s, Ts = 3 ms" -P "${_expect_exit}")
+  add_test(NAME example.pkm_compare.overflowing_law_is_named
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:pkm_compare>
+            "-DARGS=--zu;1e300;--duration;0.01;--out;${CMAKE_BINARY_DIR}/regression/pkm_overflow" -DEXPECT_EXIT=1
+            "-DEXPECT_STDERR=the law's terms overflow at q = .* where the controller's model is regular" -P "${_expect_exit}")
+  set_tests_properties(example.pkm_compare.default_length_rounds_to_whole_samples example.pkm_compare.overflowing_law_is_named
+    PROPERTIES LABELS example TIMEOUT 60)
   # arm_force_position: a wall out of reach (x_w = 3 m: 2.16 m from the base, reach 1.85 m) and
   # a reachable wall (x_w = 2.4 m) on which the reference path leaves the workspace at
   # t = pi/2 stop the program before any simulation, naming the field, the value and the time.
   add_test(NAME example.arm_force_position.wall_out_of_reach_is_reported
     COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:arm_force_position>
             "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/arm_wall_out_of_reach;--duration;0.01;--wall-x;3"
-            -DEXPECT_EXIT=1 "-DEXPECT_STDERR=error: InclinedWall.x_intercept = 3 m .*the wall is out of reach: it passes 2.16"
+            -DEXPECT_EXIT=2 "-DEXPECT_STDERR=error: .*InclinedWall.x_intercept = 3 m .*the wall is out of reach: it passes 2.16.*Usage: arm_force_position"
             -P "${_expect_exit}")
   add_test(NAME example.arm_force_position.path_out_of_reach_is_reported
     COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:arm_force_position>
             "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/arm_path_out_of_reach;--duration;0.01;--wall-x;2.4"
-            -DEXPECT_EXIT=1 "-DEXPECT_STDERR=error: WallTrajectoryParams: desired path out of reach: .* at t = 1.570796327 s"
+            -DEXPECT_EXIT=2 "-DEXPECT_STDERR=error: .*WallTrajectoryParams: desired path out of reach: .* at t = 1.570796327 s.*Usage: arm_force_position"
             -P "${_expect_exit}")
   set_tests_properties(example.arm_force_position.wall_out_of_reach_is_reported
     example.arm_force_position.path_out_of_reach_is_reported PROPERTIES LABELS example TIMEOUT 60)

@@ -21,6 +21,7 @@
 #include "daectl/analysis/metric_set.hpp"
 #include "daectl/io/metrics_table.hpp"
 #include "harness/delta_experiment.hpp"
+#include "harness/stop_signal.hpp"
 
 namespace daectl::examples {
 
@@ -91,6 +92,15 @@ struct DeltaOptions {
     if (!(torque_limit >= 0.0)) fail("--torque-limit must be non-negative (0: no limit)");
     const double samples = duration / sample_period;
     if (std::abs(samples - std::round(samples)) > 1e-9 * samples) fail("--duration must be a whole number of sample periods");
+    // What the flags cannot check alone (an unreachable start, a path outside the workspace):
+    // the harness's validation, the same `daectl check` runs.
+    for (const harness::DeltaControllerKind kind : {harness::DeltaControllerKind::kBackstepping, harness::DeltaControllerKind::kDscSmc}) {
+      try {
+        harness::validate(experiment(kind, "run"));
+      } catch (const std::exception& e) {
+        fail(std::string("the options describe an experiment the library refuses: ") + e.what());
+      }
+    }
   }
 
   /// The experiment these options describe for one controller (src/harness/delta_experiment.hpp):
@@ -150,7 +160,7 @@ struct DeltaRun {
 inline DeltaRun run_delta(const std::string& name, const std::string& file_stem, harness::DeltaControllerKind controller,
                           const DeltaOptions& o) {
   const std::filesystem::path csv = std::filesystem::path(o.out) / (file_stem + ".csv");
-  return {name, harness::run_time_series(o.experiment(controller, name), csv)};
+  return {name, harness::run_time_series(o.experiment(controller, name), csv, harness::stop_on_signal())};
 }
 
 /// The metrics of the runs, one column (CSV row) per controller.

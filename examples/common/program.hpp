@@ -11,6 +11,8 @@
 
 #include "daectl/sim/closed_loop.hpp"
 #include "harness/output_files.hpp"
+#include "harness/run_settings.hpp"
+#include "harness/stop_signal.hpp"
 
 namespace daectl::examples {
 
@@ -35,12 +37,19 @@ inline bool prepare_output_directory(const std::string& dir) {
 
 /// Runs `body()`; reports any exception with the CSV files it left incomplete in `out` (and
 /// renames an earlier run's complete file beside one of them to `<file>.previous`).
+/// SIGINT and SIGTERM stop the run at the next sample (the runs pass `harness::stop_on_signal()`
+/// to the harness): exit 128 + the signal, the CSV left `.partial`.
 template <class Body>
 int run_reporting_errors(const std::string& program, const std::string& out, Body&& body) {
   const harness::OutputDirectorySnapshot before(out);
+  harness::install_stop_handlers();
   try {
     body();
     return 0;
+  } catch (const harness::RunInterrupted& e) {
+    std::cerr << program << ": interrupted by " << harness::stop_signal_name() << " at t = " << e.time() << " s\n";
+    before.report_incomplete(program, std::cerr);
+    return 128 + harness::stop_signal();
   } catch (const sim::SimulationError& e) {
     std::cerr << program << ": simulation failed: " << e.what() << "\n";
   } catch (const std::exception& e) {

@@ -71,11 +71,22 @@ set_tests_properties(harness.backstepping_figure8_metrics harness.dsc_smc_figure
 # SIGINT / SIGTERM stop a run with exit 130 / 143 and the CSV left .partial; a failed run into a
 # folder of an earlier run reports only its own .partial and renames the earlier outputs.
 foreach(_signal INT TERM)
+  set(_interrupt_out ${CMAKE_BINARY_DIR}/harness/interrupt_${_signal})
   add_test(NAME harness.interrupted_by_sig${_signal}
-    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
-            ${CMAKE_BINARY_DIR}/harness/interrupt_${_signal} ${_signal})
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh" ${_signal} ${_interrupt_out} backstepping.csv metrics.csv --
+            ${_daectl} run ${_scenarios}/delta_backstepping_figure8.toml --out ${_interrupt_out}
+            --set duration_s=1000 --set output.every=1000)
   list(APPEND _harness_run_tests harness.interrupted_by_sig${_signal})
 endforeach()
+# The example programs stop the same way (they run through the same harness code).
+if(DAECTL_BUILD_EXAMPLES)
+  set(_interrupt_out ${CMAKE_BINARY_DIR}/harness/interrupt_example)
+  add_test(NAME harness.example_interrupted_by_sigINT
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh" INT ${_interrupt_out} arm_force_position_sampled.csv
+            arm_force_position_metrics.csv -- $<TARGET_FILE:arm_force_position> --out ${_interrupt_out}
+            --duration 5000 --variants sampled)
+  list(APPEND _harness_run_tests harness.example_interrupted_by_sigINT)
+endif()
 add_test(NAME harness.failed_run_outputs
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/failed_run_outputs.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml
           ${CMAKE_BINARY_DIR}/harness/failed_run_outputs)

@@ -108,8 +108,8 @@ void generalized_and_slider_forces(const models::SliderPm3<double>& model, Compe
 }
 
 /// Why a PKM controller failed at (t, q, q̇) with the reference sample r: non-finite input or
-/// reference, or the kinematic status of the controller's model at q (unreachable pose, serial
-/// or parallel singularity).
+/// reference, the kinematic status of the controller's model at q (unreachable pose, serial
+/// or parallel singularity), or, where the model is regular, an overflow of the law's terms.
 inline std::string describe_pkm_failure(const models::SliderPm3<double>& model, double t, const PkmMeasurement& y,
                                         const trajectories::TaskSample& r) {
   std::ostringstream os;
@@ -123,6 +123,12 @@ inline std::string describe_pkm_failure(const models::SliderPm3<double>& model, 
     return os.str();
   }
   const KinematicStatus st = model.check_singularity(y.q);
+  if (st == KinematicStatus::kOk) {
+    // Finite inputs and a regular model: the law's own arithmetic overflowed.
+    os << "the law's terms overflow at q = (" << y.q.transpose()
+       << ") where the controller's model is regular: a gain or bound too large for double arithmetic";
+    return os.str();
+  }
   os << "controller model at q = (" << y.q.transpose() << "): " << to_string(st);
   if (st != KinematicStatus::kOk && st != KinematicStatus::kUnreachable) {
     os << " (serial measures w_i/L_i = " << model.serial_singularity_measures(y.q).transpose()
