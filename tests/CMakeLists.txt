@@ -303,6 +303,21 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
             -DEXPECT_EXIT=1 "-DEXPECT_STDERR=t = .*P = \\(.*incomplete output left in .*\\.csv\\.partial"
             -P "${_expect_exit}")
   set_tests_properties(example.delta_compare.unreachable_reference_is_reported PROPERTIES LABELS example TIMEOUT 60)
+  # In continuous mode the law runs inside the residual and the steps stall before it sees the
+  # unreachable pose: the failure still names the reference (issue 15, defect 7), and a path whose
+  # derivatives overflow names them instead of calling a finite pose "non-finite".
+  add_test(NAME example.delta_compare.continuous_unreachable_reference_is_named
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:delta_compare>
+            "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/unreachable_continuous;--duration;0.5;--amplitude-x;1.2;--mode;continuous"
+            -DEXPECT_EXIT=1 "-DEXPECT_STDERR=the reference is unavailable at t = 0.173 s.*leg 3: unreachable"
+            -P "${_expect_exit}")
+  add_test(NAME example.delta_compare.overflowing_path_is_named
+    COMMAND "${CMAKE_COMMAND}" -DEXE=$<TARGET_FILE:delta_compare>
+            "-DARGS=--out;${CMAKE_BINARY_DIR}/regression/overflowing_path;--duration;0.1;--omega;1e300"
+            -DEXPECT_EXIT=2 "-DEXPECT_STDERR=the path's acceleration is not finite there.*Usage: delta_compare"
+            -P "${_expect_exit}")
+  set_tests_properties(example.delta_compare.continuous_unreachable_reference_is_named
+    example.delta_compare.overflowing_path_is_named PROPERTIES LABELS example TIMEOUT 60)
   # Options that would be silently ignored or do nothing are usage errors (issue 15, defect 8);
   # the PKM's default length (one circle period) is rounded up to whole samples, not blamed on an
   # option never given; an overflowing law names the overflow, not a "non-finite ... ok" (defect 7).

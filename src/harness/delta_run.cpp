@@ -76,7 +76,7 @@ Vector<double, 6> start_state(const DeltaExperiment& e, const models::DeltaRobot
     return s0;
   } catch (const std::exception& ex) {
     throw std::invalid_argument(std::string("plant.start_pose = \"") + (e.start == DeltaStartPose::kLarge ? "large" : "small") +
-                                "\": the start pose or the reference's start is out of reach of this robot: " + ex.what());
+                                "\": the start pose or the reference at t = 0 is not available on this robot: " + ex.what());
   }
 }
 

@@ -716,9 +716,19 @@ class ClosedLoop {
                                              sys.last_control_status() == ControlStatus::kReferenceUnavailable
                                          ? evaluate_reference(generator_, tf, r)
                                          : KinematicStatus::kOk;
-      if (status == KinematicStatus::kOk) throw;
-      throw SimulationError(e.time(), std::string(e.what()) + "; reference unavailable at t = " + format_number(tf) +
-                                          " s: " + describe_reference_failure(generator_, tf, status));
+      if (status != KinematicStatus::kOk) {
+        throw SimulationError(e.time(), std::string(e.what()) + "; reference unavailable at t = " + format_number(tf) +
+                                            " s: " + describe_reference_failure(generator_, tf, status));
+      }
+      // The path may leave the workspace just after the failure: approaching the boundary, the
+      // joint reference's rates grow without bound and the steps stall before the law sees an
+      // unreachable pose. Name it when the reference is unavailable at the period's end.
+      const double t_end = sample_time(index_ + 1);
+      const KinematicStatus at_end = evaluate_reference(generator_, t_end, r);
+      if (at_end == KinematicStatus::kOk) throw;
+      throw SimulationError(e.time(), std::string(e.what()) + "; the likely cause: the reference is unavailable at t = " +
+                                          format_number(t_end) + " s, the end of this sample period: " +
+                                          describe_reference_failure(generator_, t_end, at_end));
     }
     ++result_.samples;
     ++index_;

@@ -95,6 +95,15 @@ class DeltaJointReference {
     std::ostringstream os;
     const Vector3d& p = out.cartesian.position;
     os << "P = (" << p.x() << ", " << p.y() << ", " << p.z() << ") m";
+    if (status == KinematicStatus::kNotFinite && p.allFinite()) {
+      // A finite pose: the path's own derivatives overflowed (e.g. a huge angular frequency).
+      const Vector3d& v = out.cartesian.velocity;
+      const Vector3d& a = out.cartesian.acceleration;
+      os << ": the path's " << (!v.allFinite() ? "velocity" : !a.allFinite() ? "acceleration" : "joint-space values")
+         << " is not finite there (dP/dt = (" << v.x() << ", " << v.y() << ", " << v.z() << ") m/s, d2P/dt2 = (" << a.x()
+         << ", " << a.y() << ", " << a.z() << ") m/s^2)";
+      return os.str();
+    }
     std::string detail_text;
     try {
       (void)models::inverse_kinematics(model_, p);
