@@ -11,6 +11,16 @@
 #   harness.scenario_equals_program.<scenario>  every shipped scenario = its program run (CSV bytes)
 set(_daectl $<TARGET_FILE:daectl_cli>)
 set(_scenarios "${PROJECT_SOURCE_DIR}/scenarios")
+
+# harness.<prefix>bad_input.<case>: `daectl ARGS` exits 2 with stderr matching EXPECT and writes
+# no CSV (tests/harness/bad_input.cmake); the test name is appended to the list LIST.
+function(daectl_add_bad_input prefix case args expect list)
+  add_test(NAME harness.${prefix}bad_input.${case}
+    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${args}"
+            -DOUT=${CMAKE_BINARY_DIR}/harness/${prefix}bad_${case} "-DEXPECT_STDERR=${expect}"
+            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
+  set(${list} ${${list}} harness.${prefix}bad_input.${case} PARENT_SCOPE)
+endfunction()
 set(_delta_tols "--default;1e-4:1e-12;--tol;settling_time_s=0:0.0021;--tol;max_constraint_residual_m=0:1e-9;--at-most;ida_steps=0.25:0;--at-most;ida_residual_evals=0.25:0;--at-most;ida_jacobian_evals=0.25:0;--at-most;ida_error_test_failures=0.25:20;--at-most;ida_convergence_failures=0.25:20;--ignore;wall_us_per_sample")
 
 foreach(_run backstepping dsc_smc)
@@ -48,11 +58,7 @@ set(_bad_unparsable_set_value_expect "--set duration_s=2\\.0\\.1: duration_s: ex
 set(_bad_out_of_range_set_value "run;${_scenarios}/delta_backstepping_figure8.toml;--set;duration_s=-1")
 set(_bad_out_of_range_set_value_expect "--set duration_s=-1: duration_s = -1\\.0: out of range, allowed \\(0, \\+inf\\)")
 foreach(_case syntax_error unknown_key wrong_type out_of_range unknown_set_key unparsable_set_value out_of_range_set_value)
-  add_test(NAME harness.bad_input.${_case}
-    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_bad_${_case}}"
-            -DOUT=${CMAKE_BINARY_DIR}/harness/bad_${_case} "-DEXPECT_STDERR=${_bad_${_case}_expect}"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
-  list(APPEND _harness_tests harness.bad_input.${_case})
+  daectl_add_bad_input("" ${_case} "${_bad_${_case}}" "${_bad_${_case}_expect}" _harness_tests)
 endforeach()
 
 # A path below a regular file can never be created, even as root.
@@ -179,11 +185,7 @@ set(_arm_bad_wall_out_of_reach_expect "--set plant\\.wall_x_m=3: plant\\.wall_x_
 set(_arm_bad_measured_force_continuous "run;${_scenarios}/arm_continuous.toml;--set;controller.force_measurement=sample")
 set(_arm_bad_measured_force_continuous_expect "controller\\.force_measurement = \"sample\" with mode = \"continuous\"")
 foreach(_case wall_out_of_reach measured_force_continuous)
-  add_test(NAME harness.arm_bad_input.${_case}
-    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_arm_bad_${_case}}"
-            -DOUT=${CMAKE_BINARY_DIR}/harness/arm_bad_${_case} "-DEXPECT_STDERR=${_arm_bad_${_case}_expect}"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
-  list(APPEND _arm_tests harness.arm_bad_input.${_case})
+  daectl_add_bad_input("arm_" ${_case} "${_arm_bad_${_case}}" "${_arm_bad_${_case}_expect}" _arm_tests)
 endforeach()
 set_tests_properties(${_arm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 
@@ -239,10 +241,6 @@ set(_pkm_bad_adaptive_with_smc_expect "compensator\\.kind = \"adaptive_rbf\" nee
 set(_pkm_bad_missing_network_file "run;${_scenarios}/pkm_dntsmc_rbf_circle.toml;--set;compensator.network_file=\"${CMAKE_BINARY_DIR}/harness/no_such_network.rbf\"")
 set(_pkm_bad_missing_network_file_expect "compensator\\.network_file = \"[^\"]*no_such_network\\.rbf\": rbf file '[^']*no_such_network\\.rbf': cannot open for reading")
 foreach(_case adaptive_with_smc missing_network_file)
-  add_test(NAME harness.pkm_bad_input.${_case}
-    COMMAND "${CMAKE_COMMAND}" -DDAECTL=${_daectl} "-DARGS=${_pkm_bad_${_case}}"
-            -DOUT=${CMAKE_BINARY_DIR}/harness/pkm_bad_${_case} "-DEXPECT_STDERR=${_pkm_bad_${_case}_expect}"
-            -P "${CMAKE_CURRENT_SOURCE_DIR}/bad_input.cmake")
-  list(APPEND _pkm_tests harness.pkm_bad_input.${_case})
+  daectl_add_bad_input("pkm_" ${_case} "${_pkm_bad_${_case}}" "${_pkm_bad_${_case}_expect}" _pkm_tests)
 endforeach()
 set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
