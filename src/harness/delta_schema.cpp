@@ -53,8 +53,7 @@ Schema<E> build() {
       B::real("torque_limit_Nm", "N m", kPositiveOrInf, "|u_i| <= limit; inf: no limit (run it sampled: the limit is a kink)",
            DAECTL_FIELD(e.backstepping.torque_limit)),
   };
-  bc.select = [](E& e) { e.controller = DeltaControllerKind::kBackstepping; };
-  bc.selected = [](const E& e) { return e.controller == DeltaControllerKind::kBackstepping; };
+  select_by(bc, &E::controller, DeltaControllerKind::kBackstepping);
   Kind<E> dsc{"dsc_smc", "dynamic-surface sliding mode (controllers::DscSmcGains, docs/theory/delta-robot.md §13)", {}};
   dsc.keys = {
       B::vector<3>("c1_per_s", "1/s", kPositive, "first-surface gain c1", DAECTL_FIELD(e.dsc_smc.c1)),
@@ -71,8 +70,7 @@ Schema<E> build() {
       B::real("boundary_layer_width_rad_per_s", "rad/s", kPositive, "phi (checked even when boundary_layer_sign is false)",
            DAECTL_FIELD(e.dsc_smc.boundary_layer_width)),
   };
-  dsc.select = [](E& e) { e.controller = DeltaControllerKind::kDscSmc; };
-  dsc.selected = [](const E& e) { return e.controller == DeltaControllerKind::kDscSmc; };
+  select_by(dsc, &E::controller, DeltaControllerKind::kDscSmc);
   controller.kinds.push_back(std::move(bc));
   controller.kinds.push_back(std::move(dsc));
   s.sections.push_back(std::move(controller));
@@ -86,16 +84,14 @@ Schema<E> build() {
       B::real("omega_rad_per_s", "rad/s", kPositive, "path angular frequency", DAECTL_FIELD(e.figure_eight.omega)),
       B::real("z0_m", "m", kFinite, "height of the path plane", DAECTL_FIELD(e.figure_eight.z0)),
   };
-  eight.select = [](E& e) { e.reference = DeltaReferenceKind::kFigureEight; };
-  eight.selected = [](const E& e) { return e.reference == DeltaReferenceKind::kFigureEight; };
+  select_by(eight, &E::reference, DeltaReferenceKind::kFigureEight);
   Kind<E> circle{"circle", "circle of the radius about the z axis at z0 (trajectories::Circle)", {}};
   circle.keys = {
       B::real("radius_m", "m", kPositive, "radius", DAECTL_FIELD(e.circle.radius)),
       B::real("omega_rad_per_s", "rad/s", kPositive, "angular frequency (2 pi: one lap per second)", DAECTL_FIELD(e.circle.omega)),
       B::real("z0_m", "m", kFinite, "height of the path plane", DAECTL_FIELD(e.circle.z0)),
   };
-  circle.select = [](E& e) { e.reference = DeltaReferenceKind::kCircle; };
-  circle.selected = [](const E& e) { return e.reference == DeltaReferenceKind::kCircle; };
+  select_by(circle, &E::reference, DeltaReferenceKind::kCircle);
   reference.kinds.push_back(std::move(eight));
   reference.kinds.push_back(std::move(circle));
   s.sections.push_back(std::move(reference));

@@ -92,6 +92,14 @@ struct KeyBuilder {
   }
 };
 
+/// Makes `kind` the one chosen when the experiment's `field` holds `value`: selecting it stores
+/// the value, and it is the selected kind exactly then (one statement of the pair).
+template <class E, class Enum>
+void select_by(Kind<E>& kind, Enum E::*field, Enum value) {
+  kind.select = [field, value](E& e) { e.*field = value; };
+  kind.selected = [field, value](const E& e) { return e.*field == value; };
+}
+
 }  // namespace daectl::harness
 
 // A reference to a field of the experiment `e` (E: the experiment alias in scope).

@@ -131,8 +131,7 @@ Schema<E> build() {
               DAECTL_FIELD(e.dntsmc.rate_filter_time_constant)),
       compensator_acceleration(true),
   };
-  dntsmc.select = [](E& e) { e.controller = PkmControllerKind::kDntsmc; };
-  dntsmc.selected = [](const E& e) { return e.controller == PkmControllerKind::kDntsmc; };
+  select_by(dntsmc, &E::controller, PkmControllerKind::kDntsmc);
   Kind<E> smc{"smc",
               "conventional sliding mode, the paper's baseline (controllers::PkmSmcGains, docs/theory/slider-pkm.md "
               "section 8); s_i = de_i + lambda_i e_i",
@@ -146,8 +145,7 @@ Schema<E> build() {
               "phi: 0 switches with sgn(s), > 0 with sat(s/phi)", DAECTL_FIELD(e.smc.boundary_layer)),
       compensator_acceleration(false),
   };
-  smc.select = [](E& e) { e.controller = PkmControllerKind::kSmc; };
-  smc.selected = [](const E& e) { return e.controller == PkmControllerKind::kSmc; };
+  select_by(smc, &E::controller, PkmControllerKind::kSmc);
   controller.kinds.push_back(std::move(dntsmc));
   controller.kinds.push_back(std::move(smc));
   s.sections.push_back(std::move(controller));
@@ -160,11 +158,9 @@ Schema<E> build() {
               "trained on 2100 samples of the model (controllers::train_compensator's defaults) or loaded",
               {}};
   rbf.keys = {network_file()};
-  rbf.select = [](E& e) { e.compensator = PkmCompensatorKind::kRbf; };
-  rbf.selected = [](const E& e) { return e.compensator == PkmCompensatorKind::kRbf; };
+  select_by(rbf, &E::compensator, PkmCompensatorKind::kRbf);
   Kind<E> none{"none", "no compensation (the paper's \"DNTSMC without compensator\")", {}};
-  none.select = [](E& e) { e.compensator = PkmCompensatorKind::kNone; };
-  none.selected = [](const E& e) { return e.compensator == PkmCompensatorKind::kNone; };
+  select_by(none, &E::compensator, PkmCompensatorKind::kNone);
   Kind<E> adaptive{"adaptive_rbf",
                    "the RBF network with the online weight law of eq. 38 (controllers::AdaptiveRbfCompensation<200>, "
                    "weights in the controller's state); controller.kind = \"dntsmc\" only",
@@ -177,8 +173,7 @@ Schema<E> build() {
       B::real("leakage_per_s", "1/s", kNonNegative, "nu, the leakage towards the trained weights W0 (0: none)",
               DAECTL_FIELD(e.adapt_leakage)),
   };
-  adaptive.select = [](E& e) { e.compensator = PkmCompensatorKind::kAdaptiveRbf; };
-  adaptive.selected = [](const E& e) { return e.compensator == PkmCompensatorKind::kAdaptiveRbf; };
+  select_by(adaptive, &E::compensator, PkmCompensatorKind::kAdaptiveRbf);
   compensator.kinds.push_back(std::move(rbf));
   compensator.kinds.push_back(std::move(none));
   compensator.kinds.push_back(std::move(adaptive));
@@ -198,8 +193,7 @@ Schema<E> build() {
       B::real("centre_y_m", "m", kFinite, "y_c", DAECTL_FIELD(e.circle.centre_y)),
       B::real("centre_z_m", "m", kFinite, "z_c", DAECTL_FIELD(e.circle.centre_z)),
   };
-  circle.select = [](E& e) { e.reference = PkmReferenceKind::kCircle; };
-  circle.selected = [](const E& e) { return e.reference == PkmReferenceKind::kCircle; };
+  select_by(circle, &E::reference, PkmReferenceKind::kCircle);
   Kind<E> square{"square",
                  "the experiment's square through the 16 Table 1 test points: rest-to-rest minimum-jerk edges, "
                  "counter-clockwise from P1 (trajectories::PkmSquare); on it daectl run also writes "
@@ -217,8 +211,7 @@ Schema<E> build() {
                  DAECTL_FIELD(e.square.laps)),
       B::real("lap_pause_s", "s", kNonNegative, "rest at P1 between two laps", DAECTL_FIELD(e.square.lap_pause)),
   };
-  square.select = [](E& e) { e.reference = PkmReferenceKind::kSquare; };
-  square.selected = [](const E& e) { return e.reference == PkmReferenceKind::kSquare; };
+  select_by(square, &E::reference, PkmReferenceKind::kSquare);
   reference.kinds.push_back(std::move(circle));
   reference.kinds.push_back(std::move(square));
   s.sections.push_back(std::move(reference));
