@@ -4,6 +4,9 @@
 #                    (daectl::sim only: no TOML, no CLI); the Delta example programs use its
 #                    CSV schema, so it is built whenever the examples or the program are
 #   daectl_scenario  static library: TOML scenario files <-> experiments (toml++)
+#   daectl_sweep     static library: sweeps of scenarios (docs/sweeps.md): the spec and its
+#                    samplers, the thread pool, the SQLite results (toml++, SQLite3, threads);
+#                    it goes through scenario::load_text/run and instantiates no model itself
 #   daectl_cli       the `daectl` program (CLI11), installed to bin/
 #
 # None of these is exported: daectl::daectl and daectl::sim pull no TOML or CLI dependency.
@@ -48,6 +51,25 @@ target_link_libraries(daectl_scenario PUBLIC daectl_harness PRIVATE tomlplusplus
 add_executable(daectl_cli main.cpp)
 set_target_properties(daectl_cli PROPERTIES OUTPUT_NAME daectl)
 target_link_libraries(daectl_cli PRIVATE daectl_scenario CLI11::CLI11 daectl_warnings)
+
+# `daectl sweep` needs SQLite (Debian: libsqlite3-dev); without it the program is built without
+# the subcommand and configuring says so.
+find_package(SQLite3 QUIET)
+find_package(Threads REQUIRED)
+if(SQLite3_FOUND)
+  add_library(daectl_sweep STATIC
+    sweep/database.cpp
+    sweep/engine.cpp
+    sweep/sampler.cpp
+    sweep/spec.cpp
+    sweep/sweep_command.cpp)
+  target_link_libraries(daectl_sweep PUBLIC daectl_scenario Threads::Threads
+                                     PRIVATE tomlplusplus::tomlplusplus SQLite::SQLite3 daectl_warnings)
+  target_link_libraries(daectl_cli PRIVATE daectl_sweep)
+  target_compile_definitions(daectl_cli PRIVATE DAECTL_WITH_SWEEP=1)
+else()
+  message(STATUS "daectl: `daectl sweep` is not built: SQLite3 not found. Install libsqlite3-dev (scripts/install-deps.sh does).")
+endif()
 
 if(DAECTL_INSTALL)
   install(TARGETS daectl_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}")

@@ -3,14 +3,19 @@
 //   daectl run SCENARIO.toml [--set key.path=value]... [--out DIR]
 //   daectl check SCENARIO.toml [--set key.path=value]...
 //   daectl list [--markdown]
+//   daectl sweep SPEC.toml --out DIR [--threads N] [--set key.path=value]... [--export-csv]
+//   daectl sweep SPEC.toml --variant K --resolved
 //
 // Exit status: 0 success; 1 a run-time failure (output not writable, the simulation failed:
 // the CSV is left as <name>.csv.partial); 2 bad input (command line or scenario: nothing runs);
 // 130 / 143 interrupted by SIGINT / SIGTERM (the CSV is left as <name>.csv.partial).
+// `sweep` (docs/sweeps.md): 0 every variant ok, 1 some variant failed, 2 bad input, 130 / 143
+// interrupted (the finished variants are kept).
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +30,9 @@
 #include "harness/progress_line.hpp"
 #include "harness/stop_signal.hpp"
 #include "scenario/scenario.hpp"
+#ifdef DAECTL_WITH_SWEEP
+#include "sweep/sweep_command.hpp"
+#endif
 
 namespace {
 
@@ -133,6 +141,20 @@ int main(int argc, char** argv) {
   CLI::App* list = app.add_subcommand("list", "every model, controller, reference and disturbance kind with its keys");
   list->add_flag("--markdown", markdown, "as the Markdown tables of docs/scenarios.md");
 
+#ifdef DAECTL_WITH_SWEEP
+  daectl::sweep::SweepOptions sweep_options;
+  std::uint64_t sweep_variant = 0;
+  CLI::App* sweep = app.add_subcommand("sweep", "run every variant of a sweep spec into DIR/sweep.sqlite (docs/sweeps.md); resumes");
+  sweep->add_option("spec", sweep_options.spec, "sweep spec: a scenario file with a [sweep] table")->required();
+  sweep->add_option("--out", sweep_options.out, "the sweep's folder: sweep.sqlite, variants.csv, worst/");
+  sweep->add_option("--threads", sweep_options.threads, "worker threads (default: the number of cores)")->check(CLI::Range(1u, 4096u));
+  sweep->add_option("--set", sweep_options.sets, "override one key of the base scenario, key.path=value (repeatable)")
+      ->allow_extra_args(false);
+  sweep->add_flag("--export-csv", sweep_options.export_csv, "also write the variants table as DIR/variants.csv");
+  CLI::Option* variant_option = sweep->add_option("--variant", sweep_variant, "with --resolved: the variant's index");
+  sweep->add_flag("--resolved", sweep_options.resolved, "print variant K's resolved scenario (what `daectl run` reproduces it from)");
+#endif
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -141,6 +163,12 @@ int main(int argc, char** argv) {
   }
 
   if (*run) return run_command(file, sets, out);
+#ifdef DAECTL_WITH_SWEEP
+  if (*sweep) {
+    if (variant_option->count() > 0) sweep_options.variant = sweep_variant;
+    return daectl::sweep::sweep_command(sweep_options);
+  }
+#endif
   if (*check) {
     try {
       const Scenario s = daectl::scenario::load(file, sets);

@@ -244,3 +244,63 @@ foreach(_case adaptive_with_smc missing_network_file)
   daectl_add_bad_input("pkm_" ${_case} "${_pkm_bad_${_case}}" "${_pkm_bad_${_case}_expect}" _pkm_tests)
 endforeach()
 set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
+
+# ---------------------------------------------------------------------------------------------
+# Sweeps (`daectl sweep`, src/sweep/, docs/sweeps.md; specs in tests/harness/data/sweeps/): label
+# harness, each test a few seconds at most. The scripts read the databases with the sqlite3
+# program (Debian: sqlite3).
+#   harness.sweep_samplers          the draws' moments and bounds, determinism of (seed, k), the
+#                                   grid product order, spec errors (tests/harness/sweep_sampler_test.cpp)
+#   harness.sweep_bad_input.*       a bad spec: exit 2 naming file:line:column and the key, nothing written
+#   harness.sweep_threads           --threads 1 and --threads 2: equal databases (wall times aside)
+#   harness.sweep_resume            SIGKILL mid-sweep, then the same command: the uninterrupted run's database
+#   harness.sweep_lock              a second sweep on a running one's folder refuses; SIGTERM keeps the finished
+#   harness.sweep_failed_variant    failing variants recorded with reason and time, the others complete, exit 1
+#   harness.sweep_changed_spec      the same command again runs nothing; another spec on the folder is refused
+#   harness.sweep_outputs           summary, --export-csv, worst variants, `--variant K --resolved` = daectl run
+#   harness.sweep_example_spec      scenarios/sweeps/delta_dsc_smc_mass_mismatch.toml loads; its variants resolve
+if(TARGET daectl_sweep)
+  set(_sweeps "${CMAKE_CURRENT_SOURCE_DIR}/data/sweeps")
+  add_executable(daectl_sweep_sampler_test sweep_sampler_test.cpp)
+  target_link_libraries(daectl_sweep_sampler_test PRIVATE daectl_sweep GTest::gtest_main daectl_warnings)
+  add_test(NAME harness.sweep_samplers COMMAND daectl_sweep_sampler_test)
+  set(_sweep_tests harness.sweep_samplers)
+
+  set(_sweep_bad_unknown_key_expect "bad_unknown_key\\.toml:9:1: sweep\\.vary\\.\"plant\\.masss\": unknown key 'plant\\.masss'")
+  set(_sweep_bad_unknown_sweep_key_expect "bad_unknown_sweep_key\\.toml:6:1: unknown key 'sweep\\.sample'; did you mean 'samples'\\?")
+  set(_sweep_bad_distribution_expect "bad_distribution\\.toml:9:37: sweep\\.vary\\.\"plant\\.mismatch\"\\.distribution = \"unifrom\": unknown distribution; did you mean 'uniform'\\?")
+  set(_sweep_bad_low_high_expect "bad_low_high\\.toml:9:54: sweep\\.vary\\.\"plant\\.mismatch\": low = 0\\.3 > high = 0\\.2")
+  set(_sweep_bad_missing_field_expect "bad_missing_field\\.toml:9:1: sweep\\.vary\\.\"plant\\.mismatch\": missing 'std'")
+  set(_sweep_bad_out_of_range_expect "bad_out_of_range\\.toml:9:54: sweep\\.vary\\.\"plant\\.mismatch\"\\.low: plant\\.mismatch = -1\\.5: out of range, allowed \\(-1, \\+inf\\)")
+  set(_sweep_bad_empty_grid_expect "bad_empty_grid\\.toml:9:59: sweep\\.vary\\.\"controller\\.c1_per_s\"\\.values: a grid of zero values")
+  set(_sweep_bad_zero_samples_expect "bad_zero_samples\\.toml:6:11: sweep\\.samples = 0: must be at least 1")
+  set(_sweep_bad_integer_key_expect "bad_integer_key\\.toml:9:68: sweep\\.vary\\.\"disturbance\\.white_noise\\.seed\"\\.low: disturbance\\.white_noise\\.seed: expected an integer, got real 0\\.5")
+  foreach(_case unknown_key unknown_sweep_key distribution low_high missing_field out_of_range empty_grid zero_samples integer_key)
+    daectl_add_bad_input("sweep_" ${_case} "sweep;${_sweeps}/bad_${_case}.toml" "${_sweep_bad_${_case}_expect}" _sweep_tests)
+  endforeach()
+
+  add_test(NAME harness.sweep_example_spec
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_example_spec.sh" ${_daectl}
+            ${_scenarios}/sweeps/delta_dsc_smc_mass_mismatch.toml ${CMAKE_BINARY_DIR}/harness/sweep/example_spec)
+  list(APPEND _sweep_tests harness.sweep_example_spec)
+
+  find_program(DAECTL_SQLITE3 sqlite3)
+  if(DAECTL_SQLITE3)
+    set(_sweep_out ${CMAKE_BINARY_DIR}/harness/sweep)
+    foreach(_case "threads|small" "resume|long" "lock|long" "failed|failing" "changed_spec|small" "outputs|small")
+      string(REPLACE "|" ";" _fields "${_case}")
+      list(GET _fields 0 _test)
+      list(GET _fields 1 _spec)
+      set(_name harness.sweep_${_test})
+      if(_test STREQUAL "failed")
+        set(_name harness.sweep_failed_variant)
+      endif()
+      add_test(NAME ${_name}
+        COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_${_test}.sh" ${_daectl} ${_sweeps}/${_spec}.toml ${_sweep_out}/${_test})
+      list(APPEND _sweep_tests ${_name})
+    endforeach()
+  else()
+    message(STATUS "daectl: the sweep database tests are skipped: the sqlite3 program is not installed (Debian: sqlite3)")
+  endif()
+  set_tests_properties(${_sweep_tests} PROPERTIES LABELS harness TIMEOUT 60)
+endif()
