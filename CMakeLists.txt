@@ -204,3 +204,9 @@ endif()
 if(PROJECT_IS_TOP_LEVEL AND DAECTL_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# libFuzzer targets (clang only; tests/fuzz/CMakeLists.txt, docs/testing.md "Fuzzing", scripts/run-fuzz.sh).
+option(DAECTL_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(DAECTL_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
+endif()
