@@ -6,6 +6,11 @@
 #                                        tests (RBF file reader, CSV writer, models, laws)
 #   scripts/run-sanitizers.sh --all      everything ctest runs (the sim tests too; about 50 min
 #                                        on 2 cores)
+#   scripts/run-sanitizers.sh --self-test  proves the job can fail: builds the fixture of
+#                                        tests/fuzz/self_test/sanitizer with the same compiler,
+#                                        flags and options as the build above and succeeds only if
+#                                        ASan reports its out-of-bounds read, UBSan its signed
+#                                        overflow (stopping there), and the in-bounds copy passes
 # Environment: BUILD_DIR (default build-sanitize), JOBS (default $(nproc)).
 # Never built here: the benchmarks (speed, not memory safety), the header self-containment
 # check and the consumer projects (they compile, they do not run library code), the API docs.
@@ -18,8 +23,47 @@ jobs=${JOBS:-$(nproc)}
 start=$SECONDS
 
 flags="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$flags" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DDAECTL_BUILD_BENCHMARKS=OFF >/dev/null
+# The same settings for the build and for the self-test's fixture.
+sanitize_args=(-DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined")
+# detect_leaks: the programs must not leak; halt_on_error: the first report fails the test.
+export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+
+if [ "${1:-}" = "--self-test" ]; then
+  fixture_dir="$build_dir/sanitizer-self-test"
+  cmake -S tests/fuzz/self_test/sanitizer -B "$fixture_dir" "${sanitize_args[@]}" >/dev/null
+  cmake --build "$fixture_dir" -j "$jobs" >/dev/null
+  failed=()
+  # expect_failure CASE PATTERN...: the fixture's ctest entry fails and its output matches each PATTERN.
+  expect_failure() {
+    local case=$1 out
+    shift
+    if out=$(ctest --test-dir "$fixture_dir" --output-on-failure -R "^sanitizer_fixture\\.$case\$" 2>&1); then
+      failed+=("sanitizer_fixture.$case passed: its defect was not reported")
+      return
+    fi
+    local p
+    for p in "$@"; do
+      grep -Eq -- "$p" <<<"$out" || failed+=("sanitizer_fixture.$case: no '$p' in its output")
+    done
+    if grep -q 'went on' <<<"$out"; then failed+=("sanitizer_fixture.$case ran on after the report"); fi
+  }
+  expect_failure oob_read 'ERROR: AddressSanitizer: heap-buffer-overflow' 'READ of size 4'
+  expect_failure ub 'runtime error: signed integer overflow'
+  if ! out=$(ctest --test-dir "$fixture_dir" --output-on-failure -R '^sanitizer_fixture\.clean$' 2>&1) ||
+     ! grep -q '100% tests passed' <<<"$out"; then
+    failed+=("sanitizer_fixture.clean failed: $out")
+  fi
+  elapsed=$((SECONDS - start))
+  if [ ${#failed[@]} -gt 0 ]; then
+    printf 'run-sanitizers --self-test: FAILED: %s\n' "${failed[@]}" >&2
+    exit 1
+  fi
+  printf 'run-sanitizers --self-test: passed in %ds (ASan reported the out-of-bounds read, UBSan the overflow and stopped there, the in-bounds fixture passed)\n' "$elapsed"
+  exit 0
+fi
+
+cmake -S . -B "$build_dir" "${sanitize_args[@]}" -DDAECTL_BUILD_BENCHMARKS=OFF >/dev/null
 all=0
 [ "${1:-}" = "--all" ] && { all=1; shift; }
 if [ "$all" = 1 ]; then
@@ -31,9 +75,6 @@ else
   selection=(-R '^(unit|harness|example)\.')
 fi
 
-# detect_leaks: the programs must not leak; halt_on_error: the first report fails the test.
-export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1
-export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 if [ "$all" = 1 ]; then
   selection=(-E '^(header_self_containment|consumer|consumer_add_subdirectory|docs\.api_reference)$')
 fi
