@@ -28,7 +28,7 @@ if [[ "${DAECTL_SKIP_DEPS:-0}" == "1" ]]; then
   exit 0
 fi
 
-packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev libsqlite3-dev sqlite3)
+packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev libsqlite3-dev sqlite3 libopenmpi-dev openmpi-bin)
 if [[ $want_plot -eq 1 ]]; then
   packages+=(python3 python3-matplotlib python3-numpy)
 fi

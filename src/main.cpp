@@ -5,6 +5,7 @@
 //   daectl list [--markdown]
 //   daectl sweep SPEC.toml --out DIR [--threads N] [--set key.path=value]... [--export-csv]
 //   daectl sweep SPEC.toml --variant K --resolved
+//   mpirun -n K daectl sweep SPEC.toml --out DIR     (built with MPI: rank 0 writes, the others run)
 //
 // Exit status: 0 success; 1 a run-time failure (output not writable, the simulation failed:
 // the CSV is left as <name>.csv.partial); 2 bad input (command line or scenario: nothing runs);

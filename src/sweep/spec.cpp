@@ -400,6 +400,7 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
   }
   SweepSpec s;
   s.source = source;
+  s.text = text;
   s.sets = sets;
   Problems problems;
   const toml::node* sweep_node = root.get("sweep");

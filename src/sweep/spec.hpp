@@ -29,6 +29,7 @@ struct VariedKey {
 /// draws (common random numbers).
 struct SweepSpec {
   std::string source;              ///< the spec file as named on the command line
+  std::string text;                ///< its text (what MPI ranks parse: they need not read the file)
   std::string base_text;           ///< its text with the [sweep] table blanked (same line numbers)
   std::vector<std::string> sets;   ///< the command's --set overrides, applied to the base scenario
   std::uint64_t seed = 0;

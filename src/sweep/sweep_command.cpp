@@ -25,6 +25,10 @@
 #include "sweep/progress.hpp"
 #include "sweep/spec.hpp"
 #include "sweep/summary.hpp"
+#include "sweep/variant_run.hpp"
+#ifdef DAECTL_WITH_MPI
+#include "sweep/mpi_pool.hpp"
+#endif
 
 namespace daectl::sweep {
 
@@ -36,6 +40,47 @@ double quantile(const std::vector<double>& sorted, double p) {
   return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 
+// sweep/variant_run.hpp
+VariantOutcome evaluate_variant(const SweepSpec& spec, std::uint64_t k, const std::filesystem::path& dir, const StopFlag& stop,
+                                bool write_resolved) {
+  VariantOutcome r;
+  r.index = k;
+  scenario::Scenario s;
+  try {
+    s = spec.variant(k);
+  } catch (const scenario::ScenarioError& e) {
+    r.status = VariantStatus::kFailed;
+    r.message = "invalid variant:";
+    for (const std::string& p : e.problems()) r.message += " " + p + ";";
+    r.message.pop_back();
+    return r;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
+  if (write_resolved) {
+    std::ofstream os(dir / "resolved.toml");
+    os << scenario::resolved_toml(s, spec.source + ", variant " + std::to_string(k) + " of its sweep");
+  }
+  const harness::RunMonitor monitor =
+      harness::stop_on_signal([&stop](double) { return stop.load() ? sim::LoopDecision::kStop : sim::LoopDecision::kContinue; });
+  try {
+    r.metrics = scenario::run(s, dir, monitor);
+  } catch (const harness::RunInterrupted& e) {
+    r.status = VariantStatus::kInterrupted;
+    r.failure_time = e.time();
+  } catch (const sim::SimulationError& e) {
+    r.status = VariantStatus::kFailed;
+    r.message = e.what();
+    r.failure_time = e.time();
+  } catch (const std::exception& e) {
+    r.status = VariantStatus::kFailed;
+    r.message = e.what();
+  }
+  return r;
+}
+
+/// 4 significant digits; a whole number below 10^9 (a count, a median of counts) in full.
 namespace {
 
 namespace fs = std::filesystem;
@@ -102,46 +147,6 @@ std::string join(const std::vector<std::string>& v, const std::string& sep) {
   return out;
 }
 
-/// Runs variant k into `dir` (created). The failures that are the variant's own (an invalid
-/// combination of values, a SimulationError, any other error of the run) are its outcome.
-VariantOutcome evaluate_variant(const SweepSpec& spec, std::uint64_t k, const fs::path& dir, const StopFlag& stop,
-                                bool write_resolved) {
-  VariantOutcome r;
-  r.index = k;
-  scenario::Scenario s;
-  try {
-    s = spec.variant(k);
-  } catch (const scenario::ScenarioError& e) {
-    r.status = VariantStatus::kFailed;
-    r.message = "invalid variant: " + join(e.problems(), "; ");
-    return r;
-  }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
-  if (write_resolved) {
-    std::ofstream os(dir / "resolved.toml");
-    os << scenario::resolved_toml(s, spec.source + ", variant " + std::to_string(k) + " of its sweep");
-  }
-  const harness::RunMonitor monitor =
-      harness::stop_on_signal([&stop](double) { return stop.load() ? sim::LoopDecision::kStop : sim::LoopDecision::kContinue; });
-  try {
-    r.metrics = scenario::run(s, dir, monitor);
-  } catch (const harness::RunInterrupted& e) {
-    r.status = VariantStatus::kInterrupted;
-    r.failure_time = e.time();
-  } catch (const sim::SimulationError& e) {
-    r.status = VariantStatus::kFailed;
-    r.message = e.what();
-    r.failure_time = e.time();
-  } catch (const std::exception& e) {
-    r.status = VariantStatus::kFailed;
-    r.message = e.what();
-  }
-  return r;
-}
-
-/// 4 significant digits; a whole number below 10^9 (a count, a median of counts) in full.
 std::string short_number(double v) {
   char buf[32];
   if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e9) std::snprintf(buf, sizeof buf, "%.0f", v);
@@ -314,7 +319,14 @@ int rerun_worst(const SweepSpec& spec, const Table& t, const fs::path& out, unsi
 
 }  // namespace
 
-int sweep_command(const SweepOptions& o) {
+#ifndef DAECTL_WITH_MPI
+namespace mpi {
+class Session {};  // never made: threaded only
+}  // namespace mpi
+#endif
+
+/// The sweep on this process: its variants on a thread pool, or (session) on the other MPI ranks.
+int sweep_main(const SweepOptions& o, mpi::Session* session) {
   SweepSpec spec;
   try {
     spec = load_spec(o.spec, o.sets);
@@ -374,13 +386,20 @@ int sweep_command(const SweepOptions& o) {
     std::cout << kProgram << " sweep: " << spec.source << ": " << count_of(spec.variants, "variant") << " ("
               << count_of(spec.grid_points, "grid point") << " x " << count_of(spec.samples, "sample") << ", seed " << spec.seed << ")";
     if (!recorded.empty()) std::cout << ", " << recorded.size() << " already in " << db.path().string();
-    std::cout << "; running " << todo.size() << " on "
-              << count_of(std::min<std::size_t>(threads, std::max<std::size_t>(todo.size(), 1)), "thread") << std::endl;
+    std::cout << "; running " << todo.size() << " on ";
+    if (session != nullptr) {
+#ifdef DAECTL_WITH_MPI
+      std::cout << count_of(static_cast<std::uint64_t>(session->size() - 1), "MPI worker rank") << std::endl;
+#endif
+    } else {
+      std::cout << count_of(std::min<std::size_t>(threads, std::max<std::size_t>(todo.size(), 1)), "thread") << std::endl;
+    }
 
     harness::install_stop_handlers();
     StopFlag stop{false};
     std::uint64_t ok = db.counts().first, failed = db.counts().second;
-    SweepProgress progress(std::cout, isatty(STDOUT_FILENO) == 1, recorded.size(), spec.variants);
+    // Not under MPI: OpenMPI gives rank 0 a pseudo-terminal even when mpirun writes to a file.
+    SweepProgress progress(std::cout, isatty(STDOUT_FILENO) == 1 && session == nullptr, recorded.size(), spec.variants);
     std::uint64_t in_flight = 0;
     const auto t0 = std::chrono::steady_clock::now();
     auto evaluate = [&](std::uint64_t k, const StopFlag& s) {
@@ -402,10 +421,18 @@ int sweep_command(const SweepOptions& o) {
       progress.update(ok + failed, failed);
       if (harness::stop_signal() != 0) stop.store(true);
     };
-    run_variants(todo, threads, evaluate, record, stop, [&] {
+    const Tick tick = [&] {
       if (harness::stop_signal() != 0) stop.store(true);
       progress.draw();
-    });
+    };
+    if (session != nullptr) {
+#ifdef DAECTL_WITH_MPI
+      session->start(spec, out.string());
+      session->run(todo, record, stop, tick);
+#endif
+    } else {
+      run_variants(todo, threads, evaluate, record, stop, tick);
+    }
     progress.clear();
     fs::remove_all(tmp, ec);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -447,6 +474,17 @@ int sweep_command(const SweepOptions& o) {
     std::cerr << kProgram << ": error: " << e.what() << "\n";
     return 1;
   }
+}
+
+int sweep_command(const SweepOptions& o) {
+#ifdef DAECTL_WITH_MPI
+  if (mpi::launched()) {
+    mpi::Session session;
+    if (session.rank() != 0) return session.serve();
+    return sweep_main(o, &session);
+  }
+#endif
+  return sweep_main(o, nullptr);
 }
 
 }  // namespace daectl::sweep

@@ -259,6 +259,8 @@ set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 #   harness.sweep_changed_spec      the same command again runs nothing; another spec on the folder is refused
 #   harness.sweep_outputs           summary, --export-csv, worst variants, `--variant K --resolved` = daectl run
 #   harness.sweep_example_spec      scenarios/sweeps/delta_dsc_smc_mass_mismatch.toml loads; its variants resolve
+#   harness.sweep_mpi_equals_threads  mpirun -n 2 and -n 3: the database of --threads 1 (with MPI only)
+#   harness.sweep_mpi_resume        rank 0 killed mid-sweep under mpirun, then mpirun again: the uninterrupted database
 if(TARGET daectl_sweep)
   set(_sweeps "${CMAKE_CURRENT_SOURCE_DIR}/data/sweeps")
   add_executable(daectl_sweep_sampler_test sweep_sampler_test.cpp)
@@ -299,6 +301,21 @@ if(TARGET daectl_sweep)
         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_${_test}.sh" ${_daectl} ${_sweeps}/${_spec}.toml ${_sweep_out}/${_test})
       list(APPEND _sweep_tests ${_name})
     endforeach()
+    # Under MPI (DAECTL_WITH_MPI, src/CMakeLists.txt): the same databases from 1 and 2 worker
+    # ranks, and a resume after rank 0 is killed. CI runs as root on 2 cores: OpenMPI needs
+    # --allow-run-as-root and --oversubscribe (3 ranks on 2 slots).
+    if(DAECTL_WITH_MPI AND MPIEXEC_EXECUTABLE)
+      set(_mpirun "${MPIEXEC_EXECUTABLE}")
+      execute_process(COMMAND "${MPIEXEC_EXECUTABLE}" --version OUTPUT_VARIABLE _mpi_version ERROR_QUIET)
+      if(_mpi_version MATCHES "Open MPI|OpenRTE")
+        list(APPEND _mpirun --allow-run-as-root --oversubscribe)
+      endif()
+      add_test(NAME harness.sweep_mpi_equals_threads
+        COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_threads.sh" ${_daectl} ${_sweeps}/small.toml ${_sweep_out}/mpi_threads ${_mpirun})
+      add_test(NAME harness.sweep_mpi_resume
+        COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_resume.sh" ${_daectl} ${_sweeps}/long.toml ${_sweep_out}/mpi_resume ${_mpirun} -n 3)
+      list(APPEND _sweep_tests harness.sweep_mpi_equals_threads harness.sweep_mpi_resume)
+    endif()
   else()
     message(STATUS "daectl: the sweep database tests are skipped: the sqlite3 program is not installed (Debian: sqlite3)")
   endif()
