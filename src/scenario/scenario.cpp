@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <map>
@@ -628,6 +629,85 @@ Scenario load_table(toml::table& root, const std::string& source, const std::vec
   return s;
 }
 
+/// Refuses, before toml++ sees it, text on which toml++ 3.3 (Debian 12) runs into undefined
+/// behaviour: a non-ASCII code point where the parser asks whether it is whitespace reaches a
+/// __builtin_unreachable in its Unicode tables (marzer/tomlplusplus#295 and #190, fixed after
+/// 3.3; found by tests/fuzz/fuzz_scenario). TOML allows non-ASCII only inside strings and
+/// comments, so a non-ASCII byte anywhere else is a syntax error said here; inside a multi-line
+/// basic string, the character after a backslash and the first one after a line-ending backslash
+/// (both tested for whitespace by toml++) must be ASCII too. A quote opens a string only where TOML can have one (at the
+/// start of a line or after = [ , { .): elsewhere, as in `6"é"`, toml++ reads it as part of a
+/// bare token and tests the characters after it. Everything else is left to toml++.
+void check_code_points(std::string_view text, const std::string& source) {
+  std::size_t i = 0;
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a UTF-8 byte-order mark, which toml++ skips
+  unsigned line = 1, column = 1;  // column in code points, as toml++ counts
+  auto refuse = [&](const std::string& what) {
+    std::ostringstream os;
+    os << source << ":" << line << ":" << column << ": TOML syntax error: " << what << " (byte 0x" << std::hex
+       << std::setw(2) << std::setfill('0') << static_cast<unsigned>(static_cast<unsigned char>(text[i])) << ")";
+    throw ScenarioError({os.str()});
+  };
+  auto advance = [&] {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else if ((static_cast<unsigned char>(text[i]) & 0xC0) != 0x80) {
+      ++column;  // not a UTF-8 continuation byte
+    }
+    ++i;
+  };
+  auto at = [&](std::string_view s) { return text.substr(i, s.size()) == s; };
+  auto ascii = [&] { return static_cast<unsigned char>(text[i]) < 0x80; };
+  char before = '\n';  // the last character outside strings and comments other than space and tab
+  while (i < text.size()) {
+    const bool string_may_start = std::string_view("\n=[,{.").find(before) != std::string_view::npos;
+    if (text[i] != ' ' && text[i] != '\t' && text[i] != '#') before = text[i];
+    if (text[i] == '#') {  // a comment, to the end of the line
+      while (i < text.size() && text[i] != '\n') advance();
+    } else if (string_may_start && (at("\"\"\"") || at("'''"))) {  // a multi-line string
+      const std::string_view delimiter = text.substr(i, 3);
+      const bool basic = delimiter[0] == '"';
+      for (int k = 0; k < 3; ++k) advance();
+      while (i < text.size() && !at(delimiter)) {
+        if (basic && text[i] == '\\') {
+          advance();
+          if (i < text.size() && !ascii()) {  // toml++ asks whether it is whitespace (a line-ending backslash)
+            refuse("a non-ASCII character after a backslash in a multi-line string");
+          }
+          std::size_t j = i;
+          while (j < text.size() && (text[j] == ' ' || text[j] == '\t' || text[j] == '\r')) ++j;
+          if (j < text.size() && text[j] == '\n') {  // a line-ending backslash: whitespace is trimmed
+            while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r' || text[i] == '\n')) advance();
+            if (i < text.size() && !ascii()) {
+              refuse("a non-ASCII character after a line-ending backslash in a multi-line string (the TOML library "
+                     "cannot read it; put the backslash after it or use an escape)");
+            }
+            continue;
+          }
+          if (i < text.size()) advance();  // the escaped character
+          continue;
+        }
+        advance();
+      }
+      for (int k = 0; k < 3 && i < text.size(); ++k) advance();
+      for (int k = 0; k < 2 && i < text.size() && text[i] == delimiter[0]; ++k) advance();  // up to two quotes of the content
+    } else if (string_may_start && (text[i] == '"' || text[i] == '\'')) {  // a string on one line
+      const char quote = text[i];
+      advance();
+      while (i < text.size() && text[i] != quote && text[i] != '\n') {
+        if (quote == '"' && text[i] == '\\') advance();
+        if (i < text.size() && text[i] != '\n') advance();
+      }
+      if (i < text.size() && text[i] == quote) advance();
+    } else if (!ascii()) {
+      refuse("a non-ASCII character outside a string or a comment");
+    } else {
+      advance();
+    }
+  }
+}
+
 std::string format_parse_error(const toml::parse_error& err, const std::string& source) {
   const auto& where = err.source();
   std::string file = where.path ? *where.path : source;
@@ -640,7 +720,16 @@ std::string format_parse_error(const toml::parse_error& err, const std::string& 
 Scenario load(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
-    root = toml::parse_file(path.string());
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      root = toml::parse_file(path.string());  // cannot be read: toml++'s message, as always
+    } else {
+      std::ostringstream buffer;
+      buffer << in.rdbuf();
+      const std::string text = buffer.str();
+      check_code_points(text, path.string());
+      root = toml::parse(std::string_view(text), path.string());
+    }
   } catch (const toml::parse_error& err) {
     throw ScenarioError({format_parse_error(err, path.string())});
   }
@@ -650,6 +739,7 @@ Scenario load(const std::filesystem::path& path, const std::vector<std::string>&
 Scenario load_text(const std::string& text, const std::string& source, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
+    check_code_points(text, source);
     root = toml::parse(std::string_view(text), std::string_view(source));
   } catch (const toml::parse_error& err) {
     throw ScenarioError({format_parse_error(err, source)});
