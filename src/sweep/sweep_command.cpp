@@ -321,7 +321,10 @@ int rerun_worst(const SweepSpec& spec, const Table& t, const fs::path& out, unsi
 
 #ifndef DAECTL_WITH_MPI
 namespace mpi {
-class Session {};  // never made: threaded only
+class Session {  // never made: threaded only
+ public:
+  [[nodiscard]] int size() const noexcept { return 1; }
+};
 }  // namespace mpi
 #endif
 
@@ -401,6 +404,8 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
     // Not under MPI: OpenMPI gives rank 0 a pseudo-terminal even when mpirun writes to a file.
     SweepProgress progress(std::cout, isatty(STDOUT_FILENO) == 1 && session == nullptr, recorded.size(), spec.variants);
     std::uint64_t in_flight = 0;
+    double db_seconds = 0.0;       // in Database::record (the main thread's share of each variant)
+    double variant_seconds = 0.0;  // the recorded variants' own wall times, on the workers
     const auto t0 = std::chrono::steady_clock::now();
     auto evaluate = [&](std::uint64_t k, const StopFlag& s) {
       const fs::path dir = tmp / ("variant_" + std::to_string(k));
@@ -416,7 +421,10 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
         ++in_flight;  // not recorded: it runs again on resume
         return;
       }
+      const auto w0 = std::chrono::steady_clock::now();
       db.record(r, spec.parameters(r.index));
+      db_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      variant_seconds += r.wall_time;
       (r.status == VariantStatus::kOk ? ok : failed) += 1;
       progress.update(ok + failed, failed);
       if (harness::stop_signal() != 0) stop.store(true);
@@ -443,9 +451,15 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
                 << " keeps every finished variant: the same command resumes\n";
       return 128 + harness::stop_signal();
     }
-    char rate[96];
-    std::snprintf(rate, sizeof rate, " in %.3g s (%.3g variants/s)", wall, wall > 0 ? static_cast<double>(ran) / wall : 0.0);
-    std::cout << "ran " << count_of(ran, "variant") << rate << "\n";
+    // What the sweep costs besides the variants: the workers' idle share (scheduling, waiting
+    // for the main thread) and the database's commits.
+    const double workers = session != nullptr ? static_cast<double>(session->size() - 1)
+                                              : static_cast<double>(std::min<std::size_t>(threads, std::max<std::size_t>(todo.size(), 1)));
+    char rate[256];
+    std::snprintf(rate, sizeof rate, " in %.3g s (%.3g variants/s); workers busy %.1f %% of the time, database %.3g ms per variant",
+                  wall, wall > 0 ? static_cast<double>(ran) / wall : 0.0,
+                  wall > 0 ? 100.0 * variant_seconds / (workers * wall) : 0.0, ran > 0 ? 1e3 * db_seconds / static_cast<double>(ran) : 0.0);
+    std::cout << "ran " << count_of(ran, "variant") << (ran > 0 ? rate : "") << "\n";
 
     const Table table = db.variants();
     print_summary(spec, table, std::cout);
