@@ -258,7 +258,7 @@ set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 #   harness.sweep_failed_variant    failing variants recorded with reason and time, the others complete, exit 1
 #   harness.sweep_changed_spec      the same command again runs nothing; another spec on the folder is refused
 #   harness.sweep_outputs           summary, --export-csv, worst variants, `--variant K --resolved` = daectl run
-#   harness.sweep_example_spec      scenarios/sweeps/delta_dsc_smc_mass_mismatch.toml loads; its variants resolve
+#   harness.sweep_example_spec.*    scenarios/sweeps/delta_*_mass_mismatch.toml load; their variants resolve
 #   harness.sweep_mpi_equals_threads  mpirun -n 2 and -n 3: the database of --threads 1 (with MPI only)
 #   harness.sweep_mpi_resume        rank 0 killed mid-sweep under mpirun, then mpirun again: the uninterrupted database
 if(TARGET daectl_sweep)
@@ -281,10 +281,12 @@ if(TARGET daectl_sweep)
     daectl_add_bad_input("sweep_" ${_case} "sweep;${_sweeps}/bad_${_case}.toml" "${_sweep_bad_${_case}_expect}" _sweep_tests)
   endforeach()
 
-  add_test(NAME harness.sweep_example_spec
-    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_example_spec.sh" ${_daectl}
-            ${_scenarios}/sweeps/delta_dsc_smc_mass_mismatch.toml ${CMAKE_BINARY_DIR}/harness/sweep/example_spec)
-  list(APPEND _sweep_tests harness.sweep_example_spec)
+  foreach(_law dsc_smc backstepping)
+    add_test(NAME harness.sweep_example_spec.${_law}
+      COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_example_spec.sh" ${_daectl}
+              ${_scenarios}/sweeps/delta_${_law}_mass_mismatch.toml ${CMAKE_BINARY_DIR}/harness/sweep/example_spec_${_law})
+    list(APPEND _sweep_tests harness.sweep_example_spec.${_law})
+  endforeach()
 
   find_program(DAECTL_SQLITE3 sqlite3)
   if(DAECTL_SQLITE3)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The shipped sweep spec stays valid: it loads (every bound checked against its scenario), and its
+# A shipped sweep spec stays valid: it loads (every bound checked against its scenario), and its
 # first and last variants resolve to scenarios with the varied keys inside their ranges.
-#   sweep_example_spec.sh DAECTL SPEC OUT_DIR     (SPEC: scenarios/sweeps/delta_dsc_smc_mass_mismatch.toml)
+#   sweep_example_spec.sh DAECTL SPEC OUT_DIR     (SPEC: scenarios/sweeps/delta_*_mass_mismatch.toml)
 set -u
 daectl="$1" spec="$2" out="$3"
 fail() { echo "FAIL: $*"; cat "$out.err" 2>/dev/null; exit 1; }
