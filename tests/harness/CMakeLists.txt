@@ -249,8 +249,9 @@ set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 # Sweeps (`daectl sweep`, src/sweep/, docs/sweeps.md; specs in tests/harness/data/sweeps/): label
 # harness, each test a few seconds at most. The scripts read the databases with the sqlite3
 # program (Debian: sqlite3).
-#   harness.sweep_samplers          the draws' moments and bounds, determinism of (seed, k), the
-#                                   grid product order, spec errors (tests/harness/sweep_sampler_test.cpp)
+#   harness.sweep_unit              the draws' moments and bounds, determinism of (seed, k), the
+#                                   grid product order, spec errors (sweep_sampler_test.cpp); the
+#                                   thread pool and the database without the CLI (sweep_engine_test.cpp)
 #   harness.sweep_bad_input.*       a bad spec: exit 2 naming file:line:column and the key, nothing written
 #   harness.sweep_threads           --threads 1 and --threads 2: equal databases (wall times aside)
 #   harness.sweep_resume            SIGKILL mid-sweep, then the same command: the uninterrupted run's database
@@ -263,10 +264,10 @@ set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 #   harness.sweep_mpi_resume        rank 0 killed mid-sweep under mpirun, then mpirun again: the uninterrupted database
 if(TARGET daectl_sweep)
   set(_sweeps "${CMAKE_CURRENT_SOURCE_DIR}/data/sweeps")
-  add_executable(daectl_sweep_sampler_test sweep_sampler_test.cpp)
-  target_link_libraries(daectl_sweep_sampler_test PRIVATE daectl_sweep GTest::gtest_main daectl_warnings)
-  add_test(NAME harness.sweep_samplers COMMAND daectl_sweep_sampler_test)
-  set(_sweep_tests harness.sweep_samplers)
+  add_executable(daectl_sweep_unit_test sweep_sampler_test.cpp sweep_engine_test.cpp)
+  target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_sweep GTest::gtest_main daectl_warnings)
+  add_test(NAME harness.sweep_unit COMMAND daectl_sweep_unit_test)
+  set(_sweep_tests harness.sweep_unit)
 
   set(_sweep_bad_unknown_key_expect "bad_unknown_key\\.toml:9:1: sweep\\.vary\\.\"plant\\.masss\": unknown key 'plant\\.masss'")
   set(_sweep_bad_unknown_sweep_key_expect "bad_unknown_sweep_key\\.toml:6:1: unknown key 'sweep\\.sample'; did you mean 'samples'\\?")
