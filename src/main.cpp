@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
   sweep->add_option("spec", sweep_options.spec, "sweep spec: a scenario file with a [sweep] table")->required();
   sweep->add_option("--out", sweep_options.out, "the sweep's folder: sweep.sqlite, variants.csv, worst/");
   sweep->add_option("--threads", sweep_options.threads, "worker threads (default: the number of cores)")->check(CLI::Range(1u, 4096u));
-  sweep->add_option("--set", sweep_options.sets, "override one key of the base scenario, key.path=value (repeatable)")
+  sweep->add_option("--set", sweep_options.sets, "override a key of the base scenario, key.path=value, or sweep.seed, sweep.samples, sweep.worst (repeatable)")
       ->allow_extra_args(false);
   sweep->add_flag("--export-csv", sweep_options.export_csv, "also write the variants table as DIR/variants.csv");
   CLI::Option* variant_option = sweep->add_option("--variant", sweep_variant, "with --resolved: the variant's index");

@@ -369,7 +369,7 @@ std::vector<ParamValue> SweepSpec::parameters(std::uint64_t k) const {
 }
 
 std::vector<std::string> SweepSpec::overrides(std::uint64_t k) const {
-  std::vector<std::string> out = sets;
+  std::vector<std::string> out = base_sets;
   const std::vector<ParamValue> p = parameters(k);
   for (std::size_t i = 0; i < keys.size(); ++i) out.push_back(keys[i].path + "=" + format_param(p[i]));
   return out;
@@ -407,7 +407,42 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
   if (sweep_node == nullptr || !sweep_node->is_table()) {
     throw ScenarioError({source + ": no [sweep] table: a sweep spec is a scenario file with a [sweep] table (docs/sweeps.md)"});
   }
-  const toml::table& sweep = *sweep_node->as_table();
+  toml::table& sweep = *root.get("sweep")->as_table();
+  // `--set sweep.seed=N` (samples, worst) changes the [sweep] table; every other --set is the base
+  // scenario's. The values are checked here, so later messages about them name the argument.
+  std::map<std::string, std::string> set_origin;
+  for (const std::string& arg : sets) {
+    if (arg.rfind("sweep.", 0) != 0) {
+      s.base_sets.push_back(arg);
+      continue;
+    }
+    const auto eq = arg.find('=');
+    const std::string key = arg.substr(6, eq == std::string::npos ? std::string::npos : eq - 6);
+    if (eq == std::string::npos || (key != "seed" && key != "samples" && key != "worst")) {
+      problems.add_at(0, "--set " + arg + ": of the [sweep] table only sweep.seed, sweep.samples and sweep.worst can be set (key=integer)");
+      continue;
+    }
+    const std::string text_value = arg.substr(eq + 1);
+    const std::int64_t min = key == "samples" ? 1 : 0;
+    std::size_t used = 0;
+    long long v = -1;
+    try {
+      v = std::stoll(text_value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != text_value.size() || v < min) {
+      problems.add_at(0, "--set " + arg + ": sweep." + key + " must be an integer >= " + std::to_string(min) + ", got '" + text_value + "'");
+      continue;
+    }
+    sweep.insert_or_assign(key, static_cast<std::int64_t>(v));
+    set_origin[key] = arg;
+  }
+  // Where a [sweep] key is: its line, or the --set that gave it.
+  const auto blame_key = [&](const std::string& key, const std::string& message) {
+    if (const auto it = set_origin.find(key); it != set_origin.end()) problems.add_at(0, "--set " + it->second + ": " + message);
+    else problems.add(sweep.get(key)->source(), source, message);
+  };
   for (const auto& [k, v] : sweep) {
     const std::string key(k.str());
     if (std::find(kSweepKeys.begin(), kSweepKeys.end(), key) == kSweepKeys.end()) {
@@ -428,8 +463,7 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
     }
   }
   if (s.worst > 0 && s.worst_metrics.empty()) {
-    problems.add(sweep.get("worst")->source(), source,
-                 "sweep.worst = " + std::to_string(s.worst) + ": needs worst_metrics, the metrics whose worst variants are re-run");
+    blame_key("worst", "sweep.worst = " + std::to_string(s.worst) + ": needs worst_metrics, the metrics whose worst variants are re-run");
   }
   std::vector<Entry> entries;
   bool random = false;
@@ -455,8 +489,8 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
     problems.add(sweep.source(), source, "sweep: missing 'samples' (the number of Monte Carlo samples of the random keys)");
   }
   if (!random && samples && *samples != 1 && problems.empty()) {  // (a bad entry may be the random one)
-    problems.add(sweep.get("samples")->source(), source,
-                 "sweep.samples = " + std::to_string(*samples) + ": every key is a grid, so every sample would be the same run (omit samples)");
+    blame_key("samples",
+              "sweep.samples = " + std::to_string(*samples) + ": every key is a grid, so every sample would be the same run (omit samples)");
   }
   s.samples = samples ? static_cast<std::uint64_t>(*samples) : 1;
   s.grid_points = static_cast<std::uint64_t>(grid);
@@ -485,7 +519,7 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
   }
   scenario::Scenario base;
   try {
-    base = scenario::load_text(s.base_text, source, sets);
+    base = scenario::load_text(s.base_text, source, s.base_sets);
   } catch (const ScenarioError& err) {  // the base scenario itself is bad: nothing to check the keys against
     for (const std::string& p : err.problems()) problems.add_at(0, p);
     problems.throw_if_any();
@@ -504,7 +538,7 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
     bool first = true;
     for (const std::string& f : fields) {
       const std::string arg = e.key.path + "=" + e.field_text[f];
-      std::vector<std::string> overrides = sets;
+      std::vector<std::string> overrides = s.base_sets;
       overrides.push_back(arg);
       const toml::source_region& r = e.field_region[f];
       try {

@@ -31,7 +31,8 @@ struct SweepSpec {
   std::string source;              ///< the spec file as named on the command line
   std::string text;                ///< its text (what MPI ranks parse: they need not read the file)
   std::string base_text;           ///< its text with the [sweep] table blanked (same line numbers)
-  std::vector<std::string> sets;   ///< the command's --set overrides, applied to the base scenario
+  std::vector<std::string> sets;       ///< the command's --set overrides, all (what MPI ranks get)
+  std::vector<std::string> base_sets;  ///< those of the base scenario (all but sweep.seed/samples/worst)
   std::uint64_t seed = 0;
   std::uint64_t samples = 1;       ///< Monte Carlo samples per grid point (1 without random keys)
   std::uint64_t grid_points = 1;   ///< product of the grid sizes (1 without grid keys)
@@ -47,7 +48,7 @@ struct SweepSpec {
 
   /// The values of the varied keys of variant k, in the order of `keys`.
   [[nodiscard]] std::vector<ParamValue> parameters(std::uint64_t k) const;
-  /// The overrides that make variant k from the base text: `sets`, then `key=value` per key.
+  /// The overrides that make variant k from the base text: `base_sets`, then `key=value` per key.
   [[nodiscard]] std::vector<std::string> overrides(std::uint64_t k) const;
   /// Variant k as a scenario (scenario::load_text); throws scenario::ScenarioError when the
   /// combination of values is invalid (a value alone was checked by load_spec).
@@ -56,6 +57,8 @@ struct SweepSpec {
   [[nodiscard]] std::string variant_resolved(std::uint64_t k) const;
 };
 
+/// `sets`: `key.path=value` of the base scenario, or `sweep.seed=N`, `sweep.samples=N`,
+/// `sweep.worst=N` of the [sweep] table.
 /// Reads `file`, checks the [sweep] table (unknown keys, distributions, bounds, counts) and every
 /// varied key against the base scenario: the key exists, has a real or integer type, and each
 /// bound and grid value alone is a valid value of it. Throws scenario::ScenarioError with every

@@ -281,6 +281,11 @@ if(TARGET daectl_sweep)
   foreach(_case unknown_key unknown_sweep_key distribution low_high missing_field out_of_range empty_grid zero_samples integer_key)
     daectl_add_bad_input("sweep_" ${_case} "sweep;${_sweeps}/bad_${_case}.toml" "${_sweep_bad_${_case}_expect}" _sweep_tests)
   endforeach()
+  # --set of the [sweep] table: checked like the file's keys, blamed on the argument.
+  daectl_add_bad_input("sweep_" set_zero_samples "sweep;${_sweeps}/small.toml;--set;sweep.samples=0"
+                       "--set sweep\\.samples=0: sweep\\.samples must be an integer >= 1, got '0'" _sweep_tests)
+  daectl_add_bad_input("sweep_" set_vary "sweep;${_sweeps}/small.toml;--set;sweep.vary.x=1"
+                       "--set sweep\\.vary\\.x=1: of the \\[sweep\\] table only sweep\\.seed, sweep\\.samples and sweep\\.worst can be set" _sweep_tests)
 
   foreach(_law dsc_smc backstepping)
     add_test(NAME harness.sweep_example_spec.${_law}

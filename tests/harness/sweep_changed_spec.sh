@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The database remembers its spec: running the same command again finds every variant recorded
-# and runs none; another spec (another --set of the base, another sweep seed) on the same folder
-# is refused (exit 2) naming both, and the database is left as it was.
+# and runs none; another spec (another --set of the base or of sweep.samples, another sweep seed)
+# on the same folder is refused (exit 2) naming both, and the database is left as it was.
 #   sweep_changed_spec.sh DAECTL SPEC OUT_DIR
 set -u
 daectl="$1" spec="$2" out="$3"
@@ -18,6 +18,12 @@ rc=$?
 [ "$rc" -eq 2 ] || fail "another --set: exit $rc, expected 2"
 grep -q "holds the sweep of another spec: it was made from '$spec', and '$spec' (with this command's --set) differs from it at line [0-9]* of the resolved spec: stored \`duration_s *= 0.3.*\`, now \`duration_s *= 0.2" "$out.set.log" ||
   fail "the refusal does not name the spec and the differing line"
+
+# --set of the [sweep] table is part of the spec too.
+"$daectl" sweep "$spec" --out "$out" --set sweep.samples=2 >"$out.samples.log" 2>&1
+rc=$?
+[ "$rc" -eq 2 ] || fail "--set sweep.samples=2: exit $rc, expected 2"
+grep -q "stored \`samples = 4\`, now \`samples = 2\`" "$out.samples.log" || fail "the refusal does not name the samples"
 
 other="$out.other_seed.toml"
 sed 's/^seed *= *7$/seed = 8/' "$spec" >"$other"
