@@ -634,10 +634,11 @@ Scenario load_table(toml::table& root, const std::string& source, const std::vec
 /// __builtin_unreachable in its Unicode tables (marzer/tomlplusplus#295 and #190, fixed after
 /// 3.3; found by tests/fuzz/fuzz_scenario). TOML allows non-ASCII only inside strings and
 /// comments, so a non-ASCII byte anywhere else is a syntax error said here; inside a multi-line
-/// basic string, the character after a backslash and the first one after a line-ending backslash
-/// (both tested for whitespace by toml++) must be ASCII too. A quote opens a string only where TOML can have one (at the
-/// start of a line or after = [ , { .): elsewhere, as in `6"é"`, toml++ reads it as part of a
-/// bare token and tests the characters after it. Everything else is left to toml++.
+/// basic string, the character after a backslash and the first one after a line-ending
+/// backslash (both tested for whitespace by toml++) must be ASCII too. A quote opens a string
+/// only where TOML can have one: in a key at the start of a line or after [ { , . and in a value
+/// after = [ , or a line break in an array; elsewhere, as in `6"é"` or `0.'''é`, toml++ reads it
+/// as part of a bare token and tests the characters after it. Everything else is left to toml++.
 void check_code_points(std::string_view text, const std::string& source) {
   std::size_t i = 0;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // a UTF-8 byte-order mark, which toml++ skips
@@ -660,9 +661,29 @@ void check_code_points(std::string_view text, const std::string& source) {
   auto at = [&](std::string_view s) { return text.substr(i, s.size()) == s; };
   auto ascii = [&] { return static_cast<unsigned char>(text[i]) < 0x80; };
   char before = '\n';  // the last character outside strings and comments other than space and tab
+  bool value = false;  // in a value (after '=', in an array) rather than in a key or a table header
+  std::string open;    // the arrays ('a') and inline tables ('t') the position is in
   while (i < text.size()) {
-    const bool string_may_start = std::string_view("\n=[,{.").find(before) != std::string_view::npos;
+    const bool string_may_start = std::string_view(value ? "=[,\n" : "\n[{,.").find(before) != std::string_view::npos;
     if (text[i] != ' ' && text[i] != '\t' && text[i] != '#') before = text[i];
+    const char c = text[i];
+    if (c == '=' && !value) {
+      value = true;
+    } else if (c == '[' && value) {
+      open += 'a';
+    } else if (c == ']' && !open.empty() && open.back() == 'a') {
+      open.pop_back();
+    } else if (c == '{' && value) {
+      open += 't';
+      value = false;
+    } else if (c == '}' && !open.empty() && open.back() == 't') {
+      open.pop_back();
+      value = true;
+    } else if (c == ',' && !open.empty()) {
+      value = open.back() == 'a';
+    } else if (c == '\n') {
+      value = !open.empty() && open.back() == 'a';
+    }
     if (text[i] == '#') {  // a comment, to the end of the line
       while (i < text.size() && text[i] != '\n') advance();
     } else if (string_may_start && (at("\"\"\"") || at("'''"))) {  // a multi-line string
