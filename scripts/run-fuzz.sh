@@ -189,7 +189,8 @@ for t in "${targets[@]}"; do
     label="$corpus and scenarios/*.toml"
     # Every shipped scenario is a seed, also one added to scenarios/ since the corpus was written.
     corpus=$(mktemp -d "${TMPDIR:-/tmp}/daectl-fuzz-seeds.XXXXXX")
-    cp tests/fuzz/corpus/fuzz_scenario/* scenarios/*.toml "$corpus/"
+    cp scenarios/*.toml "$corpus/"
+    cp -f tests/fuzz/corpus/fuzz_scenario/* "$corpus/"  # the copies of the shipped ones are the same files
   fi
   if ! run_target "$t" "$seconds" "$corpus" "$findings" "$label"; then
     found+=("$t")

@@ -70,6 +70,14 @@ if(TARGET daectl_scenario AND TARGET daectl_harness)
   target_include_directories(daectl_fuzz_scenario PUBLIC "${PROJECT_SOURCE_DIR}/src")
   target_include_directories(daectl_fuzz_scenario SYSTEM PRIVATE ${_toml_includes})
   target_compile_definitions(daectl_fuzz_scenario PRIVATE TOML_HEADER_ONLY=1)
+  # The harness's *_run.cpp files (the loader needs their validate(); the rest of them, the
+  # simulation set-up, never runs here) are template-heavy: at -O0 they compile in half the time
+  # of -O1 (delta_run.cpp: 101 s against 201 s) and keep ASan, UBSan and the coverage feedback.
+  foreach(_src IN LISTS _daectl_fuzz_sources)
+    if(_src MATCHES "_run\\.cpp$")
+      set_property(SOURCE "${_src}" APPEND PROPERTY COMPILE_OPTIONS -O0)
+    endif()
+  endforeach()
   # Only scenario.cpp includes toml++.
   set_property(SOURCE "${PROJECT_SOURCE_DIR}/src/scenario/scenario.cpp" APPEND PROPERTY COMPILE_OPTIONS
                -include "${CMAKE_CURRENT_SOURCE_DIR}/toml_as_shipped.hpp")
