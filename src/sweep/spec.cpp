@@ -375,7 +375,11 @@ std::vector<std::string> SweepSpec::overrides(std::uint64_t k) const {
   return out;
 }
 
-scenario::Scenario SweepSpec::variant(std::uint64_t k) const { return scenario::load_text(base_text, source, overrides(k)); }
+scenario::Scenario SweepSpec::variant(std::uint64_t k, const std::vector<std::string>& extra) const {
+  std::vector<std::string> all = overrides(k);
+  all.insert(all.end(), extra.begin(), extra.end());
+  return scenario::load_text(base_text, source, all);
+}
 
 std::string SweepSpec::variant_resolved(std::uint64_t k) const {
   return scenario::resolved_toml(variant(k), source + ", variant " + std::to_string(k) + " of its sweep");

@@ -52,7 +52,8 @@ struct SweepSpec {
   [[nodiscard]] std::vector<std::string> overrides(std::uint64_t k) const;
   /// Variant k as a scenario (scenario::load_text); throws scenario::ScenarioError when the
   /// combination of values is invalid (a value alone was checked by load_spec).
-  [[nodiscard]] scenario::Scenario variant(std::uint64_t k) const;
+  /// `extra` overrides go last (the sweep's own, e.g. the CSV decimation).
+  [[nodiscard]] scenario::Scenario variant(std::uint64_t k, const std::vector<std::string>& extra = {}) const;
   /// Its resolved scenario (what `daectl run` reproduces it from).
   [[nodiscard]] std::string variant_resolved(std::uint64_t k) const;
 };

@@ -42,12 +42,12 @@ double quantile(const std::vector<double>& sorted, double p) {
 
 // sweep/variant_run.hpp
 VariantOutcome evaluate_variant(const SweepSpec& spec, std::uint64_t k, const std::filesystem::path& dir, const StopFlag& stop,
-                                bool write_resolved) {
+                                bool keep_trajectory) {
   VariantOutcome r;
   r.index = k;
   scenario::Scenario s;
   try {
-    s = spec.variant(k);
+    s = keep_trajectory ? spec.variant(k) : spec.variant(k, {"output.every=2147483647"});
   } catch (const scenario::ScenarioError& e) {
     r.status = VariantStatus::kFailed;
     r.message = "invalid variant:";
@@ -58,7 +58,7 @@ VariantOutcome evaluate_variant(const SweepSpec& spec, std::uint64_t k, const st
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error("cannot create '" + dir.string() + "': " + ec.message());
-  if (write_resolved) {
+  if (keep_trajectory) {
     std::ofstream os(dir / "resolved.toml");
     os << scenario::resolved_toml(s, spec.source + ", variant " + std::to_string(k) + " of its sweep");
   }

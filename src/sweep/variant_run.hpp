@@ -10,11 +10,15 @@
 
 namespace daectl::sweep {
 
-/// Runs variant k of `spec` into `dir` (created; the caller removes it), writing its resolved
-/// scenario there too if `write_resolved`. The failures that are the variant's own (an invalid
-/// combination of values, a SimulationError, any other error of the run) are its outcome; a run
-/// stopped by `stop` or a signal is kInterrupted. Throws only when `dir` cannot be created.
+/// Runs variant k of `spec` into `dir` (created; the caller removes it). `keep_trajectory`: its CSV
+/// as the spec says and its resolved scenario beside it (the worst variants' re-runs); otherwise
+/// only the metrics are kept, and the CSV is cut to its first and last rows (`output.every` =
+/// 2^31 - 1: the metrics use every sample whatever the decimation, docs/scenarios.md), which
+/// saves a third of a 10-s Delta variant's time. The failures that are the variant's own (an
+/// invalid combination of values, a SimulationError, any other error of the run) are its
+/// outcome; a run stopped by `stop` or a signal is kInterrupted. Throws only when `dir` cannot
+/// be created.
 VariantOutcome evaluate_variant(const SweepSpec& spec, std::uint64_t k, const std::filesystem::path& dir, const StopFlag& stop,
-                                bool write_resolved);
+                                bool keep_trajectory);
 
 }  // namespace daectl::sweep

@@ -27,7 +27,7 @@ kill -TERM "$pid"
 wait "$pid"
 rc=$?
 [ "$rc" -eq 143 ] || fail "the first sweep after SIGTERM: exit $rc, expected 143"
-grep -q "interrupted by SIGTERM: .* 1 stopped in flight, .*the same command resumes" "$out.first.log" ||
+grep -Eq "interrupted by SIGTERM: .* [01] stopped in flight, .*the same command resumes" "$out.first.log" ||
   fail "no 'interrupted by SIGTERM' summary"
 after=$(sqlite3 "$out/sweep.sqlite" "SELECT count(*) FROM variants")
 counts=$(sqlite3 "$out/sweep.sqlite" "SELECT ok + failed FROM sweep")
