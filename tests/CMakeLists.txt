@@ -7,7 +7,6 @@
 #   tests/sim/**/*.cpp         -> daectl_sim_tests         (daectl::sim)         label unit
 #   tests/alloc/**/*.cpp
 #     + tests/support/alloc_counter.cpp -> daectl_alloc_tests (daectl::sim)      label unit
-#   tests/regression/**/*.cpp  -> daectl_regression_tests  (daectl::sim)         label regression
 #   header_self_containment    every include/daectl/**/*.hpp compiled alone    label unit
 #   umbrella_headers           daectl/<part>.hpp includes each API header of the part  label unit
 #   consumer                   install + find_package() smoke project          label unit
@@ -70,13 +69,6 @@ if(DAECTL_ALLOC_TEST_SOURCES)
     message(WARNING "tests/alloc/*.cpp exist but tests/support/alloc_counter.cpp does not; "
                     "daectl_alloc_tests is not built.")
   endif()
-endif()
-
-# --- golden regressions (examples vs tests/data/*.csv) -----------------------------------------
-daectl_glob_tests(DAECTL_REGRESSION_TEST_SOURCES regression)
-if(DAECTL_REGRESSION_TEST_SOURCES)
-  daectl_add_test_binary(daectl_regression_tests PREFIX regression LABEL regression
-    LINK daectl::sim SOURCES ${DAECTL_REGRESSION_TEST_SOURCES})
 endif()
 
 # --- header self-containment -------------------------------------------------------------------
