@@ -17,6 +17,7 @@
 
 find_package(GTest REQUIRED)
 include(GoogleTest)
+include("${PROJECT_SOURCE_DIR}/cmake/precompiled_headers.cmake")
 
 # daectl_add_test_binary(<name> PREFIX <p> LABEL <l> LINK <targets...> SOURCES <files...>)
 function(daectl_add_test_binary name)
@@ -25,6 +26,7 @@ function(daectl_add_test_binary name)
   target_link_libraries(${name} PRIVATE ${ARG_LINK} GTest::gmock GTest::gtest_main daectl_warnings)
   target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}")
   target_compile_definitions(${name} PRIVATE DAECTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  daectl_precompile_headers(${name} GTEST)
   gtest_discover_tests(${name}
     TEST_PREFIX "${ARG_PREFIX}."
     DISCOVERY_TIMEOUT 60
