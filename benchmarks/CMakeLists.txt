@@ -14,6 +14,16 @@ if(NOT benchmark_FOUND)
   return()
 endif()
 
+# The arm's cost-versus-N benchmark (bench_arm, BM_PassiveArmOnWall<N>) instantiates the whole
+# IDA integrator with an AutoDiff Jacobian per N; N = 16 alone costs about 110 s of CPU to
+# compile, as much as the rest of bench_arm.cpp. It is built up to this many links.
+set(DAECTL_BENCH_ARM_MAX_LINKS 8 CACHE STRING
+  "Largest arm of bench_arm's cost-versus-N benchmark: 8 or 16 (16: about 110 s more compile time)")
+set_property(CACHE DAECTL_BENCH_ARM_MAX_LINKS PROPERTY STRINGS 8 16)
+if(NOT DAECTL_BENCH_ARM_MAX_LINKS MATCHES "^(8|16)$")
+  message(FATAL_ERROR "DAECTL_BENCH_ARM_MAX_LINKS must be 8 or 16, not '${DAECTL_BENCH_ARM_MAX_LINKS}'")
+endif()
+
 foreach(_src IN LISTS DAECTL_BENCHMARK_SOURCES)
   get_filename_component(_name "${_src}" NAME_WE)
   add_executable(${_name} "${_src}")
@@ -22,3 +32,6 @@ foreach(_src IN LISTS DAECTL_BENCHMARK_SOURCES)
   target_include_directories(${_name} PRIVATE "${PROJECT_SOURCE_DIR}")
   target_compile_definitions(${_name} PRIVATE DAECTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+if(TARGET bench_arm)
+  target_compile_definitions(bench_arm PRIVATE DAECTL_BENCH_ARM_MAX_LINKS=${DAECTL_BENCH_ARM_MAX_LINKS})
+endif()

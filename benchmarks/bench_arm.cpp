@@ -1,7 +1,8 @@
 // Google Benchmark: the arm's terminal-sliding force/position controller (issue 3 target:
 // at most 2 µs median for N = 2), the 10 s default closed-loop scenario (target: under
 // 0.5 s of wall time), continuous and sampled, and the passive N-link arm on the default wall
-// for N = 2, 4, 8, 16 (cost per simulated second; docs/planar-arm-model.md, "Cost versus N").
+// for N = 2, 4, 8 and, when configured with -DDAECTL_BENCH_ARM_MAX_LINKS=16, 16 (cost per
+// simulated second; docs/planar-arm-model.md, "Cost versus N").
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -13,6 +14,10 @@
 #include "daectl/sim/consistent_ic.hpp"
 #include "daectl/sim/ggl_system.hpp"
 #include "daectl/sim/ida_stepper.hpp"
+
+#ifndef DAECTL_BENCH_ARM_MAX_LINKS
+#define DAECTL_BENCH_ARM_MAX_LINKS 8
+#endif
 
 namespace {
 
@@ -123,7 +128,10 @@ void BM_PassiveArmOnWall(benchmark::State& state) {
 BENCHMARK(BM_PassiveArmOnWall<2>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PassiveArmOnWall<4>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PassiveArmOnWall<8>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// N = 16 only with -DDAECTL_BENCH_ARM_MAX_LINKS=16 (benchmarks/CMakeLists.txt: compile time).
+#if DAECTL_BENCH_ARM_MAX_LINKS >= 16
 BENCHMARK(BM_PassiveArmOnWall<16>)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+#endif
 
 }  // namespace
 
