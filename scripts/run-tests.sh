@@ -3,7 +3,8 @@
 # Extra arguments go to ctest, e.g.:
 #   scripts/run-tests.sh -L unit
 #   scripts/run-tests.sh -R 'sim\.'
-# Environment: BUILD_DIR (default build), JOBS (default $(nproc)), DAECTL_SKIP_DEPS=1.
+# Environment: BUILD_DIR (default build), JOBS (default $(nproc); parallel compile jobs and
+# parallel tests), DAECTL_SKIP_DEPS=1.
 set -euo pipefail
 
 repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -30,4 +31,6 @@ bash scripts/install-deps.sh
 
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build_dir" -j "$jobs"
-ctest --test-dir "$build_dir" --output-on-failure "$@"
+# The tests are independent (each writes below its own folder of the build tree), so they run
+# $jobs at a time; the longest ones (header_self_containment, the consumer projects) are builds.
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"
