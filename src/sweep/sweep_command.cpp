@@ -406,6 +406,8 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
     std::uint64_t in_flight = 0;
     double db_seconds = 0.0;       // in Database::record (the main thread's share of each variant)
     double variant_seconds = 0.0;  // the recorded variants' own wall times, on the workers
+    bool metrics_checked = false;
+    std::vector<std::string> unknown_worst, reported_metrics;
     const auto t0 = std::chrono::steady_clock::now();
     auto evaluate = [&](std::uint64_t k, const StopFlag& s) {
       const fs::path dir = tmp / ("variant_" + std::to_string(k));
@@ -428,6 +430,17 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
       (r.status == VariantStatus::kOk ? ok : failed) += 1;
       progress.update(ok + failed, failed);
       if (harness::stop_signal() != 0) stop.store(true);
+      // A misspelt worst_metrics name is found with the first metrics, not after the whole sweep.
+      if (r.status == VariantStatus::kOk && !metrics_checked) {
+        metrics_checked = true;
+        for (const std::string& m : spec.worst_metrics) {
+          if (!r.metrics.find(m)) unknown_worst.push_back(m);
+        }
+        if (!unknown_worst.empty()) {
+          reported_metrics = r.metrics.names();
+          stop.store(true);
+        }
+      }
     };
     const Tick tick = [&] {
       if (harness::stop_signal() != 0) stop.store(true);
@@ -445,6 +458,15 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
     fs::remove_all(tmp, ec);
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::uint64_t ran = ok + failed - recorded.size();
+    if (!unknown_worst.empty() && harness::stop_signal() == 0) {
+      for (const std::string& m : unknown_worst) {
+        std::cerr << kProgram << ": error: " << spec.source << ": sweep.worst_metrics: no metric named '" << m
+                  << "' (the variants report: " << join(reported_metrics, ", ") << ")\n";
+      }
+      std::cerr << kProgram << ": the sweep stopped after " << ran << " variants, kept in " << db.path().string()
+                << " (worst_metrics is not part of the spec): correct the name and run the same command to resume\n";
+      return 2;
+    }
     if (harness::stop_signal() != 0) {
       std::cerr << kProgram << ": interrupted by " << harness::stop_signal_name() << ": " << ran << " variants recorded by this run, "
                 << in_flight << " stopped in flight, " << spec.variants - ok - failed << " still to run; " << db.path().string()

@@ -259,6 +259,7 @@ set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 #   harness.sweep_failed_variant    failing variants recorded with reason and time, the others complete, exit 1
 #   harness.sweep_changed_spec      the same command again runs nothing; another spec on the folder is refused
 #   harness.sweep_outputs           summary, --export-csv, worst variants, `--variant K --resolved` = daectl run
+#   harness.sweep_worst_metric      a misspelt worst_metrics name stops the sweep early (exit 2); the fix resumes
 #   harness.sweep_example_spec.*    scenarios/sweeps/delta_*_mass_mismatch.toml load; their variants resolve
 #   harness.sweep_mpi_equals_threads  mpirun -n 2 and -n 3: the database of --threads 1 (with MPI only)
 #   harness.sweep_mpi_resume        rank 0 killed mid-sweep under mpirun, then mpirun again: the uninterrupted database
@@ -297,6 +298,10 @@ if(TARGET daectl_sweep)
   find_program(DAECTL_SQLITE3 sqlite3)
   if(DAECTL_SQLITE3)
     set(_sweep_out ${CMAKE_BINARY_DIR}/harness/sweep)
+    add_test(NAME harness.sweep_worst_metric
+      COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_worst_metric.sh" ${_daectl} ${_sweeps}/bad_worst_metric.toml
+              ${_sweeps}/small.toml ${_sweep_out}/worst_metric)
+    list(APPEND _sweep_tests harness.sweep_worst_metric)
     foreach(_case "threads|small" "resume|long" "lock|long" "failed|failing" "changed_spec|small" "outputs|small")
       string(REPLACE "|" ";" _fields "${_case}")
       list(GET _fields 0 _test)
