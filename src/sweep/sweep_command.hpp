@@ -6,8 +6,10 @@
 //
 // Exit status: 0 every variant ok; 1 some variant failed (recorded with its reason) or a
 // run-time error (the folder or database cannot be written); 2 bad input (the spec, the command
-// line, a database of another spec, DIR in use by another sweep): nothing runs; 130 / 143
-// interrupted by SIGINT / SIGTERM (the finished variants are kept: the same command resumes).
+// line, a database of another spec, DIR in use by another sweep): nothing runs, or a misspelt
+// worst_metrics name found with the first variant; 130 / 143 interrupted by SIGINT / SIGTERM
+// (the finished variants are kept: the same command resumes). Under mpirun (built with MPI,
+// sweep/mpi_pool.hpp) rank 0 does all this and the other ranks run the variants.
 
 #include <cstdint>
 #include <optional>
