@@ -87,6 +87,10 @@ configure_and_build() {
   fi
 }
 
+# Temporary folders (corpus copies, working directories) go when the script ends, however it ends.
+temporaries=()
+trap 'rm -rf "${temporaries[@]}"' EXIT
+
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 
@@ -101,6 +105,7 @@ run_target() {
   [[ "$build_dir" = /* ]] && exe="$build_dir/tests/fuzz/$target"
   local work
   work=$(mktemp -d "${TMPDIR:-/tmp}/daectl-fuzz.XXXXXX")
+  temporaries+=("$work")
   mkdir -p "$work/corpus" "$work/cwd" "$findings/$target"
   cp -R "$corpus/." "$work/corpus/"
   local seeds
@@ -189,6 +194,7 @@ for t in "${targets[@]}"; do
     label="$corpus and scenarios/*.toml"
     # Every shipped scenario is a seed, also one added to scenarios/ since the corpus was written.
     corpus=$(mktemp -d "${TMPDIR:-/tmp}/daectl-fuzz-seeds.XXXXXX")
+    temporaries+=("$corpus")
     cp scenarios/*.toml "$corpus/"
     cp -f tests/fuzz/corpus/fuzz_scenario/* "$corpus/"  # the copies of the shipped ones are the same files
   fi
