@@ -4,20 +4,24 @@
 #   scripts/install-deps.sh          build + test dependencies (toml++ and CLI11: the daectl program)
 #   scripts/install-deps.sh --plot   also python3, python3-matplotlib, python3-numpy
 #   scripts/install-deps.sh --docs   also doxygen (the API reference, target `docs`)
+#   scripts/install-deps.sh --fuzz   also clang-14 and its sanitizer and libFuzzer runtimes
+#                                    (scripts/run-fuzz.sh; .ci/run uses it)
 #
 # Uses apt-get directly as root, through sudo otherwise. Set DAECTL_SKIP_DEPS=1 to skip.
 set -euo pipefail
 
 usage() {
-  echo "usage: $0 [--plot] [--docs]" >&2
+  echo "usage: $0 [--plot] [--docs] [--fuzz]" >&2
 }
 
 want_plot=0
 want_docs=0
+want_fuzz=0
 for arg in "$@"; do
   case "$arg" in
     --plot) want_plot=1 ;;
     --docs) want_docs=1 ;;
+    --fuzz) want_fuzz=1 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "install-deps: unknown argument '$arg'" >&2; usage; exit 2 ;;
   esac
@@ -34,6 +38,9 @@ if [[ $want_plot -eq 1 ]]; then
 fi
 if [[ $want_docs -eq 1 ]]; then
   packages+=(doxygen)
+fi
+if [[ $want_fuzz -eq 1 ]]; then
+  packages+=(clang-14 libclang-rt-14-dev)
 fi
 
 if ! command -v dpkg-query >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then

@@ -4,6 +4,10 @@
 #   scripts/run-sanitizers.sh            the parsers and programs: the daectl program (scenario
 #                                        loader, its fuzz test), the example programs, the unit
 #                                        tests (RBF file reader, CSV writer, models, laws)
+#   scripts/run-sanitizers.sh --ci       the programs only (what .ci/run runs): the daectl program
+#                                        and the example programs with their tests (scenario
+#                                        loader, sweeps, RBF network files, CSV output, signals),
+#                                        without the unit tests and the MPI sweeps
 #   scripts/run-sanitizers.sh --all      everything ctest runs (the sim tests too; about 50 min
 #                                        on 2 cores)
 #   scripts/run-sanitizers.sh --self-test  proves the job can fail: builds the fixture of
@@ -64,20 +68,30 @@ if [ "${1:-}" = "--self-test" ]; then
 fi
 
 cmake -S . -B "$build_dir" "${sanitize_args[@]}" -DDAECTL_BUILD_BENCHMARKS=OFF >/dev/null
-all=0
-[ "${1:-}" = "--all" ] && { all=1; shift; }
-if [ "$all" = 1 ]; then
-  cmake --build "$build_dir" -j "$jobs"
-  selection=()
-else
-  cmake --build "$build_dir" -j "$jobs" --target daectl_cli daectl_scenario_fuzz daectl_compare_csv daectl_unit_tests \
-    delta_compare delta_backstepping delta_dsc_smc pkm_compare arm_force_position user_model
-  selection=(-R '^(unit|harness|example)\.')
-fi
+mode=default
+case "${1:-}" in
+  --all) mode=all; shift ;;
+  --ci) mode=ci; shift ;;
+esac
+programs=(daectl_cli daectl_scenario_fuzz daectl_sweep_unit_test daectl_compare_csv
+  delta_compare delta_backstepping delta_dsc_smc pkm_compare arm_force_position user_model)
+case "$mode" in
+  all)
+    cmake --build "$build_dir" -j "$jobs"
+    selection=(-E '^(header_self_containment|consumer|consumer_add_subdirectory|docs\.api_reference)$')
+    ;;
+  ci)
+    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}"
+    # Not the MPI sweeps: OpenMPI itself is not built with the sanitizers (its start-up
+    # allocations would be LeakSanitizer's to judge); its use is checked by the Release tests.
+    selection=(-R '^(harness|example)\.' -E 'mpi')
+    ;;
+  default)
+    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}" daectl_unit_tests
+    selection=(-R '^(unit|harness|example)\.' -E 'mpi')
+    ;;
+esac
 
-if [ "$all" = 1 ]; then
-  selection=(-E '^(header_self_containment|consumer|consumer_add_subdirectory|docs\.api_reference)$')
-fi
 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "${selection[@]}" "$@"
 elapsed=$((SECONDS - start))
 printf 'run-sanitizers: passed in %dm%02ds\n' $((elapsed / 60)) $((elapsed % 60))
