@@ -57,7 +57,12 @@ set(_bad_unparsable_set_value_expect "--set duration_s=2\\.0\\.1: duration_s: ex
 # A value given by --set that is out of range is blamed on the argument, not on a line of the file.
 set(_bad_out_of_range_set_value "run;${_scenarios}/delta_backstepping_figure8.toml;--set;duration_s=-1")
 set(_bad_out_of_range_set_value_expect "--set duration_s=-1: duration_s = -1\\.0: out of range, allowed \\(0, \\+inf\\)")
-foreach(_case syntax_error unknown_key wrong_type out_of_range unknown_set_key unparsable_set_value out_of_range_set_value)
+# toml++ 3.3.0 reaches __builtin_unreachable on a non-ASCII byte where it looks for whitespace
+# (found by fuzz_scenario): the loader refuses such a byte before toml++ reads the text.
+set(_bad_non_ascii_outside_string "run;${_data}/non_ascii_outside_string.toml")
+set(_bad_non_ascii_outside_string_expect "non_ascii_outside_string\\.toml:3:17: TOML syntax error: a non-ASCII character outside a string or a comment")
+foreach(_case syntax_error unknown_key wrong_type out_of_range unknown_set_key unparsable_set_value out_of_range_set_value
+        non_ascii_outside_string)
   daectl_add_bad_input("" ${_case} "${_bad_${_case}}" "${_bad_${_case}_expect}" _harness_tests)
 endforeach()
 
