@@ -11,7 +11,6 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include <cmath>
-#include <limits>
 #include <regex>
 #include <vector>
 
@@ -364,66 +363,23 @@ TEST(UserModels, ObserverStopsTheRunAndTheResultSaysWhere) {
   EXPECT_NEAR(result.trajectory.t(50), 0.5, 1e-12);
 }
 
-/// PointOnCircle whose bias force turns NaN below y = −0.1 m (a user's bug, e.g. sqrt of a
-/// negative number), or jumps by 1e9 N there (a hidden discontinuity), to test the messages.
-template <bool kNaN>
-struct FaultyPoint : DoubleOnlyPoint {
+/// PointOnCircle whose bias force jumps by 1e9 N below y = −0.1 m (a hidden discontinuity), to
+/// test the message. (A NaN in each model member, the controller and the observer:
+/// tests/sim/test_fault_injection.cpp.)
+struct JumpingPoint : DoubleOnlyPoint {
   Q bias_forces(const Q& q, const Q& v) const {
     Q h = DoubleOnlyPoint::bias_forces(q, v);
-    if (q(1) < -0.1) {
-      if (kNaN) h(0) = std::sqrt(-1.0 - q(1) * q(1));
-      if (!kNaN) h(1) += 1e9;
-    }
+    if (q(1) < -0.1) h(1) += 1e9;
     return h;
   }
 };
-
-TEST(UserModels, NonFiniteModelMemberIsNamedWithTheTime) {
-  daectl::sim::LoopSettings s;
-  s.duration = 1.0;
-  s.sample_period = 1e-2;
-  try {
-    // Released at rest from (R, 0): it falls along the circle and passes y = −0.1 m.
-    (void)daectl::sim::simulate(FaultyPoint<true>{}, ZeroInput<2, 1, 2>{}, Vector<double, 2>(0.4, 0.0), Vector<double, 2>::Zero(),
-                                {}, s, [](const auto&) {});
-    FAIL() << "a NaN bias force went unnoticed";
-  } catch (const daectl::sim::SimulationError& e) {
-    const std::string what = e.what();
-    EXPECT_TRUE(std::regex_search(what, std::regex("bias_forces\\(q, v\\) returned \\(-?nan"))) << what;
-    EXPECT_NE(what.find("IDA failed at t = "), std::string::npos) << what;
-    EXPECT_GT(e.time(), 0.0);
-  }
-}
-
-TEST(UserModels, NonFiniteControlIsNamedBeforeItReachesThePlant) {
-  struct NanPd : AnglePd {
-    daectl::ControlOutput<2> compute(double t, const daectl::PlantMeasurement<2, 1>& y, const State& x) const noexcept {
-      daectl::ControlOutput<2> out = AnglePd::compute(t, y, x);
-      if (t > 0.3) out.u(1) = std::numeric_limits<double>::quiet_NaN();
-      return out;
-    }
-  };
-  daectl::sim::LoopSettings s;
-  s.duration = 1.0;
-  s.sample_period = 1e-2;
-  try {
-    (void)daectl::sim::simulate(CastablePoint{}, NanPd{}, Vector<double, 2>(0.4, 0.0), Vector<double, 2>::Zero(), {}, s,
-                                [](const auto&) {});
-    FAIL() << "a NaN control went unnoticed";
-  } catch (const daectl::sim::SimulationError& e) {
-    const std::string what = e.what();
-    EXPECT_NEAR(e.time(), 0.31, 1e-12);
-    EXPECT_NE(what.find("non-finite input u = ("), std::string::npos) << what;
-    EXPECT_NE(what.find(", nan) at q = "), std::string::npos) << what;  // u1 is the NaN
-  }
-}
 
 TEST(UserModels, IntegratorFailureNamesTheDominantUnknownsAndTheLikelyCause) {
   daectl::sim::LoopSettings s;
   s.duration = 1.0;
   s.sample_period = 0.5;
   try {
-    (void)daectl::sim::simulate(FaultyPoint<false>{}, ZeroInput<2, 1, 2>{}, Vector<double, 2>(0.4, 0.0), Vector<double, 2>::Zero(),
+    (void)daectl::sim::simulate(JumpingPoint{}, ZeroInput<2, 1, 2>{}, Vector<double, 2>(0.4, 0.0), Vector<double, 2>::Zero(),
                                 {}, s, [](const auto&) {});
     FAIL() << "a 1e9 N jump inside a step went through";
   } catch (const daectl::sim::SimulationError& e) {

@@ -39,6 +39,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -258,6 +259,8 @@ template <class Stepper>
     os << "; last residual failure at t = " << sys.last_failure_time() << " s: non-finite residual or Jacobian";
     const std::string culprit = sys.describe_non_finite();
     if (!culprit.empty()) os << ": " << culprit;
+  } else {
+    os << sys.describe_rank_loss();
   }
   throw SimulationError(r.time, os.str());
 }
@@ -299,7 +302,19 @@ void shift_history_across_jump(Stepper& stepper, const Model& plant, double t, F
   const Vector<double, n> q = stepper.y().template segment<n>(System::kQ);
   const Vector<double, n> v = stepper.y().template segment<n>(System::kV);
   const InputJump<Model> jump = input_jump(plant, t, q, v, force_before, force_after);
-  if (!jump.ok) throw SimulationError(t, "input jump at t = " + format_number(t) + " s: singular KKT matrix");
+  if (!jump.ok) {
+    // The jump evaluates the KKT system at (q, v, t) and one step ahead along v (the rates).
+    constexpr double kAhead = 1e-6;  // the step of input_jump's rates
+    std::string why = detail::non_finite_kkt_member(plant, q, v, t);
+    if (why.empty()) why = detail::non_finite_kkt_member(plant, (q + kAhead * v).eval(), v, t + kAhead);
+    if (why.empty()) why = detail::non_finite_return("the applied force before the jump", force_before(q, v, t), t);
+    if (why.empty()) why = detail::non_finite_return("the applied force after the jump", force_after(q, v, t), t);
+    if (why.empty()) {
+      why = "the KKT matrix [M Wᵀ; G 0] is singular at q = " + format_vector(q);
+      if constexpr (m > 0) why += detail::rank_deficiency_detail<m, n>(constraint_jacobian(plant, q, t));
+    }
+    throw SimulationError(t, "input jump at t = " + format_number(t) + " s: " + why);
+  }
   typename System::StateVector c0, c1, c2, c3;
   c0.setZero();
   c1.setZero();
@@ -437,11 +452,7 @@ class ClosedLoop {
     while (true) {
       if (is_output_sample(index_)) {
         bool stop = false;
-        if constexpr (std::is_same_v<std::invoke_result_t<Observer&, const Sample&>, LoopDecision>) {
-          stop = observer(static_cast<const Sample&>(sample_)) == LoopDecision::kStop;
-        } else {
-          observer(static_cast<const Sample&>(sample_));
-        }
+        guarded(sample_.t, [&] { stop = observe(observer); });
         if (stop) {
           result_.stopped_by_observer = true;
           break;
@@ -553,6 +564,40 @@ class ClosedLoop {
     state_ = State::kRunning;
   }
 
+  /// Shows the current sample to the observer; whatever it throws becomes a SimulationError
+  /// naming the sample (the observer's exception nested in it, std::rethrow_if_nested).
+  template <class Observer>
+  bool observe(Observer& observer) {
+    try {
+      if constexpr (std::is_same_v<std::invoke_result_t<Observer&, const Sample&>, LoopDecision>) {
+        return observer(static_cast<const Sample&>(sample_)) == LoopDecision::kStop;
+      } else {
+        observer(static_cast<const Sample&>(sample_));
+        return false;
+      }
+    } catch (const SimulationError&) {
+      throw;
+    } catch (const std::exception& e) {
+      std::throw_with_nested(SimulationError(sample_.t, observer_failure() + e.what()));
+    } catch (...) {
+      std::throw_with_nested(SimulationError(sample_.t, observer_failure() + "an exception not derived from std::exception"));
+    }
+  }
+  [[nodiscard]] std::string observer_failure() const {
+    return "the observer failed at t = " + format_number(sample_.t) + " s (sample " + std::to_string(sample_.index) + "): ";
+  }
+
+  /// Runs `work` at sample time tk after the start: a ConsistencyError of a re-initialization
+  /// there is a SimulationError at tk (only the start is refused as inconsistent).
+  template <class Work>
+  static void at_sample(double tk, Work&& work) {
+    try {
+      work();
+    } catch (const ConsistencyError& e) {
+      throw SimulationError(tk, "re-initializing at t = " + format_number(tk) + " s failed: " + e.what());
+    }
+  }
+
   void require_running(const char* what) const {
     if (state_ == State::kCreated) {
       throw std::logic_error(std::string("ClosedLoop::") + what + ": initialize(q0, v0) first");
@@ -598,6 +643,12 @@ class ClosedLoop {
     if (status != ControlStatus::kOk) {
       throw SimulationError(tk, "controller failed at t = " + format_number(tk) + " s: advance_state reports " +
                                     std::string(to_string(status)));
+    }
+    if (!e.controller_state.allFinite()) {
+      throw SimulationError(tk, "controller failed at t = " + format_number(tk) +
+                                    " s: advance_state returned status ok but a non-finite state x = " +
+                                    format_vector(e.controller_state) + " at q = " + format_vector(e.measurement.q) +
+                                    ", v = " + format_vector(e.measurement.v));
     }
     ++result_.samples;
     ++index_;
@@ -665,7 +716,7 @@ class ClosedLoop {
           sys.absolute_tolerances(settings_.tolerances, settings_.ida.relative_tolerance, e.y);
       e.stepper.initialize(tk, e.y, e.yp, atol, initial_step(sys, e.y, e.yp, atol));
     } else if (restart == RestartPolicy::kReinitialize) {
-      consistent_state(sys, tk, q, v, Vector<double, 0>{}, e.y, e.yp);
+      at_sample(tk, [&] { consistent_state(sys, tk, q, v, Vector<double, 0>{}, e.y, e.yp); });
       if (e.stepper.reinitialize(tk, e.y, e.yp) != 0) {
         throw SimulationError(tk, "IDAReInit failed at t = " + format_number(tk) + " s");
       }
@@ -764,7 +815,7 @@ class ClosedLoop {
         const Coordinates q = e.stepper.y().template segment<n>(0);
         const Coordinates v = e.stepper.y().template segment<n>(n);
         const Vector<double, nc> xc = e.stepper.y().template segment<nc>(System::kXc);
-        consistent_state(sys, tk, q, v, xc, e.y, e.yp);
+        at_sample(tk, [&] { consistent_state(sys, tk, q, v, xc, e.y, e.yp); });
         if (e.stepper.reinitialize(tk, e.y, e.yp) != 0) {
           throw SimulationError(tk, "IDAReInit failed at t = " + format_number(tk) + " s");
         }

@@ -80,6 +80,52 @@ std::string rank_deficiency_detail(const Matrix<double, M, N>& g) {
   return "; the constraint Jacobian has rank " + std::to_string(rank) + " of " + std::to_string(M) +
          ": constraint row(s) " + dependent + " (0-based) depend on the others";
 }
+
+/// The names of a model's members as its user wrote them (the time-dependent forms with t).
+template <class Model>
+struct MemberNames {
+  static constexpr bool kT = kHasTimeDependentConstraints<Model>;
+  static constexpr const char* constraints = kT ? "constraints(q, t)" : "constraints(q)";
+  static constexpr const char* constraint_jacobian = kT ? "constraint_jacobian(q, t)" : "constraint_jacobian(q)";
+  static constexpr const char* constraint_bias = kT ? "constraint_bias(q, v, t)" : "constraint_bias(q, v)";
+  static constexpr const char* bias_forces = HasTimeDependentForces<Model> ? "bias_forces(q, v, t)" : "bias_forces(q, v)";
+};
+
+/// "<member> returned (…) at t = … s" when `value` holds a NaN or an infinity, else "".
+template <class Value>
+std::string non_finite_return(const char* member, const Value& value, double t) {
+  if (value.allFinite()) return "";
+  return std::string(member) + " returned " + format_vector(value.reshaped()) + " at t = " + format_number(t) + " s";
+}
+
+/// The first member of the KKT system [M Wᵀ; G 0] [a; λ] = [f − h; −b] that is not finite at
+/// (q, v, t), with the state: "constraint_bias(q, v) returned (nan) at t = 0.2 s, q = (…), v = (…)";
+/// "" when all are finite. Only on failure paths (it evaluates the members again).
+template <class Model>
+std::string non_finite_kkt_member(const Model& model, const Vector<double, Model::kNumCoordinates>& q,
+                                  const Vector<double, Model::kNumCoordinates>& v, double t) {
+  using Names = MemberNames<Model>;
+  std::string msg = non_finite_return("mass_matrix(q)", model.mass_matrix(q), t);
+  if (msg.empty()) msg = non_finite_return(Names::bias_forces, bias_forces(model, q, v, t), t);
+  if (msg.empty()) msg = non_finite_return("input_matrix(q)", model.input_matrix(q), t);
+  if constexpr (Model::kNumConstraints > 0) {
+    if (msg.empty()) msg = non_finite_return(Names::constraint_jacobian, constraint_jacobian(model, q, t), t);
+    if (msg.empty() && HasConstraintForceMatrix<Model>) {
+      msg = non_finite_return("constraint_force_matrix(q)", constraint_force_matrix(model, q, t), t);
+    }
+    if (msg.empty()) msg = non_finite_return(Names::constraint_bias, constraint_bias(model, q, v, t), t);
+  }
+  if (msg.empty()) return "";
+  return msg + ", q = " + format_vector(q) + ", v = " + format_vector(v);
+}
+
+/// Throws ConsistencyError "<what> at t = … s: <member> returned (…) …" if `value` is not finite.
+template <class Value>
+void require_finite_return(const char* what, const char* member, const Value& value, double t,
+                           const std::string& state) {
+  const std::string msg = non_finite_return(member, value, t);
+  if (!msg.empty()) throw ConsistencyError(std::string(what) + " at t = " + format_number(t) + " s: " + msg + ", " + state);
+}
 }  // namespace detail
 
 /// q projected onto g(q, t) = 0.
@@ -93,14 +139,18 @@ Vector<double, Model::kNumCoordinates> project_positions(const Model& model, con
     (void)t;
     return q0;
   } else if constexpr (HasPositionProjection<Model>) {
-    (void)t;
-    return model.project_positions(q0);
+    Vector<double, n> q = model.project_positions(q0);
+    detail::require_finite_return("position projection", "project_positions(q)", q, t, "q = " + format_vector(q0));
+    return q;
   } else {
+    using Names = detail::MemberNames<Model>;
     Vector<double, n> q = q0;
     for (int iter = 0; iter < 50; ++iter) {
       const Vector<double, m> g = constraint_values(model, q, t);
+      detail::require_finite_return("position projection", Names::constraints, g, t, "q = " + format_vector(q));
       if (g.cwiseAbs().maxCoeff() <= 1e-14 * (1.0 + q.cwiseAbs().maxCoeff())) return q;
       const Matrix<double, m, n> gq = constraint_jacobian(model, q, t);
+      detail::require_finite_return("position projection", Names::constraint_jacobian, gq, t, "q = " + format_vector(q));
       const DenseLu<m> lu(gq * gq.transpose());
       if (!(lu.min_abs_pivot() > 0.0)) {
         throw ConsistencyError("position projection at t = " + format_number(t) + " s: G Gᵀ is singular at q = " +
@@ -127,16 +177,22 @@ Vector<double, Model::kNumCoordinates> project_velocities(const Model& model, co
     (void)t;
     return v;
   } else if constexpr (HasVelocityProjection<Model>) {
-    (void)t;
-    return model.project_velocities(q, v);
+    Vector<double, n> v_projected = model.project_velocities(q, v);
+    detail::require_finite_return("velocity projection", "project_velocities(q, v)", v_projected, t,
+                                  "q = " + format_vector(q) + ", v = " + format_vector(v));
+    return v_projected;
   } else {
     const Matrix<double, m, n> gq = constraint_jacobian(model, q, t);
+    detail::require_finite_return("velocity projection", detail::MemberNames<Model>::constraint_jacobian, gq, t,
+                                  "q = " + format_vector(q));
     const DenseLu<m> lu(gq * gq.transpose());
     if (!(lu.min_abs_pivot() > 0.0)) {
       throw ConsistencyError("velocity projection at t = " + format_number(t) + " s: G Gᵀ is singular at q = " +
                              format_vector(q) + detail::rank_deficiency_detail(gq));
     }
-    const Vector<double, m> violation = gq * v + constraint_time_derivative(model, q, t);
+    const Vector<double, m> dg_dt = constraint_time_derivative(model, q, t);
+    detail::require_finite_return("velocity projection", "constraint_time_derivative(q, t)", dg_dt, t, "q = " + format_vector(q));
+    const Vector<double, m> violation = gq * v + dg_dt;
     return v - gq.transpose() * lu.solve(violation);
   }
 }
@@ -286,7 +342,10 @@ void consistent_state(const System& system, double t, const Vector<double, Syste
   constexpr int nc = System::nc;
   const auto& model = system.model();
   if constexpr (m > 0) {
-    const std::string rank = detail::rank_deficiency_detail<m, n>(constraint_jacobian(model, q_in, t));
+    const Matrix<double, m, n> g_in = constraint_jacobian(model, q_in, t);
+    detail::require_finite_return("consistent initial state", detail::MemberNames<typename System::Model>::constraint_jacobian,
+                                  g_in, t, "q = " + format_vector(q_in));
+    const std::string rank = detail::rank_deficiency_detail<m, n>(g_in);
     if (!rank.empty()) {
       throw ConsistencyError("consistent initial state at t = " + format_number(t) + " s, q = " + format_vector(q_in) +
                              rank);
@@ -311,6 +370,12 @@ void consistent_state(const System& system, double t, const Vector<double, Syste
     const Vector<double, n> f = input_map * control.u + d;
     AccelerationSolution<typename System::Model> sol = solve_accelerations(model, q, v, f, t);
     if (!sol.ok) {
+      std::string culprit = detail::non_finite_kkt_member(model, q, v, t);
+      if (culprit.empty()) culprit = detail::non_finite_return("the input u (the controller's output)", control.u, t);
+      if (culprit.empty()) culprit = detail::non_finite_return("the disturbance d(t)", d, t);
+      if (!culprit.empty()) {
+        throw ConsistencyError("consistent initial state at t = " + format_number(t) + " s: " + culprit);
+      }
       std::string why;
       if constexpr (m > 0) why = detail::rank_deficiency_detail<m, n>(constraint_jacobian(model, q, t));
       throw ConsistencyError("consistent initial state at t = " + format_number(t) +

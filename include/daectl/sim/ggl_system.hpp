@@ -65,6 +65,7 @@
 #include "daectl/core/status.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/core/validation.hpp"
+#include "daectl/sim/consistent_ic.hpp"
 
 namespace daectl::sim {
 
@@ -331,6 +332,9 @@ class GglSystem {
         finite_difference_plant_jacobian(t, cj, y, yp, control.u, d, jac);
       }
       if constexpr (kContinuousControl) add_controller_jacobian(t, cj, y, jac);
+      last_jacobian_state_ = y;  // for describe_rank_loss after a failed step
+      last_jacobian_time_ = t;
+      has_jacobian_state_ = true;
       if (!jac.allFinite()) {
         last_failure_state_ = y;
         last_failure_input_ = control.u;
@@ -395,6 +399,24 @@ class GglSystem {
       }
     }
     return msg;
+  }
+
+  /// After a failed step: "; at t = 0.2 s, where the iteration matrix was last formed (q = (…)):
+  /// the constraint Jacobian has rank 0 of 1: constraint row(s) 0 (0-based) depend on the
+  /// others" when G(q, t) loses rank there; empty otherwise (or before any Jacobian).
+  [[nodiscard]] std::string describe_rank_loss() const {
+    if constexpr (m == 0) {
+      return "";
+    } else {
+      if (!has_jacobian_state_) return "";
+      const Coordinates q = last_jacobian_state_.template segment<n>(kQ);
+      const Matrix<double, m, n> g = daectl::constraint_jacobian(model_, q, last_jacobian_time_);
+      if (!g.allFinite()) return "";
+      const std::string rank = detail::rank_deficiency_detail<m, n>(g);
+      if (rank.empty()) return "";
+      return "; at t = " + format_number(last_jacobian_time_) + " s, where the iteration matrix was last formed (q = " +
+             format_vector(q) + ")" + rank;
+    }
   }
 
   [[nodiscard]] ResidualFailure last_failure() const noexcept { return last_failure_; }
@@ -605,6 +627,9 @@ class GglSystem {
       return std::string(member) + " returned " + format_vector(value.reshaped()) + where;
     };
     std::string msg = check("the input u (the controller's output)", last_failure_input_);
+    if constexpr (kContinuousControl) {
+      if (msg.empty()) msg = check("the controller's state_derivative(t, y, x)", control_and_rate(t, y).state_rate);
+    }
     if (msg.empty()) msg = check("mass_matrix(q)", model_.mass_matrix(q));
     if (msg.empty()) {
       msg = check(HasTimeDependentForces<Model> ? "bias_forces(q, v, t)" : "bias_forces(q, v)", daectl::bias_forces(model_, q, v, t));
@@ -650,6 +675,9 @@ class GglSystem {
   StateVector last_failure_state_ = StateVector::Zero();
   Input last_failure_input_ = Input::Zero();
   bool last_failure_in_jacobian_ = false;
+  StateVector last_jacobian_state_ = StateVector::Zero();  ///< where the last iteration matrix was formed
+  double last_jacobian_time_ = 0.0;
+  bool has_jacobian_state_ = false;
 };
 
 }  // namespace daectl::sim
