@@ -6,22 +6,25 @@
 #   scripts/install-deps.sh --docs   also doxygen (the API reference, target `docs`)
 #   scripts/install-deps.sh --fuzz   also clang-14 and its sanitizer and libFuzzer runtimes
 #                                    (scripts/run-fuzz.sh; .ci/run uses it)
+#   scripts/install-deps.sh --tidy   also clang-14 and clang-tidy-14 (scripts/run-tidy.sh; .ci/run uses it)
 #
 # Uses apt-get directly as root, through sudo otherwise. Set DAECTL_SKIP_DEPS=1 to skip.
 set -euo pipefail
 
 usage() {
-  echo "usage: $0 [--plot] [--docs] [--fuzz]" >&2
+  echo "usage: $0 [--plot] [--docs] [--fuzz] [--tidy]" >&2
 }
 
 want_plot=0
 want_docs=0
 want_fuzz=0
+want_tidy=0
 for arg in "$@"; do
   case "$arg" in
     --plot) want_plot=1 ;;
     --docs) want_docs=1 ;;
     --fuzz) want_fuzz=1 ;;
+    --tidy) want_tidy=1 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "install-deps: unknown argument '$arg'" >&2; usage; exit 2 ;;
   esac
@@ -41,6 +44,9 @@ if [[ $want_docs -eq 1 ]]; then
 fi
 if [[ $want_fuzz -eq 1 ]]; then
   packages+=(clang-14 libclang-rt-14-dev)
+fi
+if [[ $want_tidy -eq 1 ]]; then
+  packages+=(clang-14 clang-tidy-14)
 fi
 
 if ! command -v dpkg-query >/dev/null 2>&1 || ! command -v apt-get >/dev/null 2>&1; then
