@@ -108,7 +108,7 @@ class Backstepping {
   using Output = ControlOutput<models::DeltaRobotd::kNumInputs>;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  explicit Backstepping(const models::DeltaRobotd& controller_model, BacksteppingGains gains = {})
+  explicit Backstepping(const models::DeltaRobotd& controller_model, const BacksteppingGains& gains = {})
       : model_(controller_model), gains_(gains) {
     gains_.validate();
   }

@@ -169,8 +169,8 @@ class DecoupledNtsmc {
                        kCompensator = 12;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  DecoupledNtsmc(models::SliderPm3<double> controller_model, Compensator compensator, DntsmcGains gains = {})
-      : model_(std::move(controller_model)), compensator_(std::move(compensator)), gains_(gains) {
+  DecoupledNtsmc(const models::SliderPm3<double>& controller_model, Compensator compensator, const DntsmcGains& gains = {})
+      : model_(controller_model), compensator_(std::move(compensator)), gains_(gains) {
     gains_.validate();
   }
 

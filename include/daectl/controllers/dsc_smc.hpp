@@ -136,7 +136,7 @@ class DscSmc {
   using Output = ControlOutput<models::DeltaRobotd::kNumInputs>;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  explicit DscSmc(const models::DeltaRobotd& controller_model, DscSmcGains gains = {})
+  explicit DscSmc(const models::DeltaRobotd& controller_model, const DscSmcGains& gains = {})
       : model_(controller_model), gains_(gains) {
     gains_.validate();
   }

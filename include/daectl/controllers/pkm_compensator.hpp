@@ -69,7 +69,7 @@ struct NoCompensation {
 /// the best a compensator can do).
 class ModelCompensation {
  public:
-  explicit ModelCompensation(models::SliderPm3<double> model) : model_(std::move(model)) {}
+  explicit ModelCompensation(const models::SliderPm3<double>& model) : model_(model) {}
   [[nodiscard]] Vector3d evaluate(const Vector3d& q, const Vector3d& v, const Vector3d& a) const noexcept {
     return coupling_and_gravity(model_, q, v, a);
   }

@@ -68,8 +68,8 @@ class PkmSmc {
   static constexpr int kPreviousVelocity = 0, kPreviousTime = 3;
 
   /// Throws std::invalid_argument if the gains are invalid.
-  PkmSmc(models::SliderPm3<double> controller_model, Compensator compensator, PkmSmcGains gains = {})
-      : model_(std::move(controller_model)), compensator_(std::move(compensator)), gains_(gains) {
+  PkmSmc(const models::SliderPm3<double>& controller_model, Compensator compensator, const PkmSmcGains& gains = {})
+      : model_(controller_model), compensator_(std::move(compensator)), gains_(gains) {
     gains_.validate();
   }
 

@@ -190,7 +190,7 @@ class TsmForcePosition {
 
   /// `controller_model` supplies the geometry and the nominal Θ; `start_time` is t0 of the
   /// desired surfaces (§6.3). Throws std::invalid_argument on invalid gains.
-  explicit TsmForcePosition(const Arm& controller_model, TsmForcePositionGains gains = {}, double start_time = 0.0)
+  explicit TsmForcePosition(const Arm& controller_model, const TsmForcePositionGains& gains = {}, double start_time = 0.0)
       : model_(controller_model), gains_(gains), t0_(start_time) {
     gains_.validate();
     const Vector<double, 7> theta = model_.parameter_vector();
