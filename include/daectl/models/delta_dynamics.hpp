@@ -205,7 +205,7 @@ DeltaInverseDynamics<Scalar> inverse_dynamics(const DeltaRobot<Scalar>& robot,
   const KinematicStatus st = detail::delta_inverse_dynamics(robot, p, dp, ddp, out, info, leg);
   if (st == KinematicStatus::kOk) return out;
   if (leg >= 0) detail::throw_delta_ik_error(robot, "models::inverse_dynamics", p, leg, st, info);
-  std::string why = std::string(to_string(st));
+  auto why = std::string(to_string(st));
   if (st == KinematicStatus::kParallelSingular) {
     why += " (parallel measure " + daectl::format_number(info) + " < tolerance " +
            daectl::format_number(robot.params().singularity_tolerance) + ")";

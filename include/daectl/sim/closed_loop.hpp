@@ -856,7 +856,7 @@ class ClosedLoop {
   void allocate_trajectory() {
     if (!settings_.record_trajectory) return;
     const long spo = settings_.samples_per_output;
-    const Eigen::Index rows = static_cast<Eigen::Index>(num_samples_ / spo + 1 + (num_samples_ % spo != 0 ? 1 : 0));
+    const auto rows = static_cast<Eigen::Index>(num_samples_ / spo + 1 + (num_samples_ % spo != 0 ? 1 : 0));
     LoopTrajectory& tr = result_.trajectory;
     tr.t.resize(rows);
     tr.index.resize(rows);

@@ -363,7 +363,7 @@ class PkmSquare {
     out.position = waypoints_[0];
     if (!(t > 0.0) || t >= duration_) return out;
     double lap = std::floor(t / lap_duration_);
-    const double last_lap = static_cast<double>(p_.laps - 1);
+    const auto last_lap = static_cast<double>(p_.laps - 1);
     if (lap > last_lap) lap = last_lap;
     if (lap < 0.0) lap = 0.0;
     double tl = t - lap * lap_duration_;
