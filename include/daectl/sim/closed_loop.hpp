@@ -184,7 +184,7 @@ struct LoopResult {
   bool stopped_by_observer = false;
   double final_time = 0.0;  ///< [s] the current sample's time (after `run`: the last one shown to the observer)
   LoopTrajectory trajectory;  ///< filled when `LoopSettings::record_trajectory`
-  [[nodiscard]] double microseconds_per_sample() const { return samples > 0 ? 1e6 * wall_seconds / samples : 0.0; }
+  [[nodiscard]] double microseconds_per_sample() const { return samples > 0 ? 1e6 * wall_seconds / static_cast<double>(samples) : 0.0; }
 };
 
 constexpr std::string_view to_string(RestartPolicy p) noexcept {
