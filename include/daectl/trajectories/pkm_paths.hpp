@@ -173,7 +173,7 @@ struct PaperPose {
   /// Unit conversion only (mm → m, degrees → rad), no change of frame: meaningful for errors
   /// (differences), which are the same in the paper's frame and the model frame.
   [[nodiscard]] Vector3d to_si() const noexcept {
-    return Vector3d(y_mm * 1e-3, z_mm * 1e-3, beta_deg * (std::numbers::pi / 180.0));
+    return {y_mm * 1e-3, z_mm * 1e-3, beta_deg * (std::numbers::pi / 180.0)};
   }
 };
 

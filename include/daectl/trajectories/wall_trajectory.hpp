@@ -168,8 +168,8 @@ class WallTrajectory {
  private:
   [[nodiscard]] bool on_wall_by_construction() const noexcept { return std::isnan(p_.y0) && std::isnan(p_.y_amplitude); }
   /// X_d(t) = P0 + sin(ωt) D [m] with P0 = (x0, y0), D = (−A, B).
-  [[nodiscard]] Vector<double, 2> centre() const noexcept { return Vector<double, 2>(p_.x0, y0_); }
-  [[nodiscard]] Vector<double, 2> stroke() const noexcept { return Vector<double, 2>(-p_.amplitude, y_amplitude_); }
+  [[nodiscard]] Vector<double, 2> centre() const noexcept { return {p_.x0, y0_}; }
+  [[nodiscard]] Vector<double, 2> stroke() const noexcept { return {-p_.amplitude, y_amplitude_}; }
   /// Does the path move at all (s = sin ωt spans [−1, 1]) or stay at P0 (s = 0)?
   [[nodiscard]] bool moves() const noexcept { return p_.omega != 0.0 && stroke().squaredNorm() > 0.0; }
 
