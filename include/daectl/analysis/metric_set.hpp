@@ -13,6 +13,7 @@
 /// (`_m`, `_rad`, `_s`, `_N`, `_Nm`, `_Nm2`, `_per_s`, ...), except counters (`ida_*`,
 /// `samples`). A count is printed and written as an integer.
 
+#include <algorithm>
 #include <cstddef>
 #include <optional>
 #include <stdexcept>
@@ -36,11 +37,8 @@ struct Metric {
 /// underscores, and the unit suffixes' upper-case letters (`_N`, `_Nm`).
 [[nodiscard]] inline bool is_metric_name(std::string_view name) noexcept {
   if (name.empty() || !(name.front() >= 'a' && name.front() <= 'z')) return false;
-  for (const char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
-    if (!ok) return false;
-  }
-  return true;
+  return std::ranges::all_of(
+      name, [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_'; });
 }
 
 class MetricSet {
