@@ -76,6 +76,7 @@ struct KeyBuilder {
   template <class Enum, class Ref>
   static K choice(std::string name, std::string doc, std::vector<std::pair<std::string, Enum>> options, Ref ref) {
     std::vector<std::string> names;
+    names.reserve(options.size());
     for (const auto& o : options) names.push_back(o.first);
     return K{std::move(name), ValueType::kChoice, 1, "", {}, std::move(names), std::move(doc),
              [ref, options](const E& e, std::size_t i) {
@@ -103,4 +104,4 @@ void select_by(Kind<E>& kind, Enum E::*field, Enum value) {
 }  // namespace daectl::harness
 
 // A reference to a field of the experiment `e` (E: the experiment alias in scope).
-#define DAECTL_FIELD(expr) [](E & e, std::size_t) -> auto& { return expr; }
+#define DAECTL_FIELD(expr) ([](E & e, std::size_t) -> auto& { return expr; })
