@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages daectl needs, and only those that are missing.
 #
-#   scripts/install-deps.sh          build + test dependencies (toml++ and CLI11: the daectl program)
+#   scripts/install-deps.sh          build + test dependencies (toml++ and CLI11: the daectl program;
+#                                    SQLite and OpenMPI: daectl sweep; NLopt: daectl tune)
 #   scripts/install-deps.sh --plot   also python3, python3-matplotlib, python3-numpy
 #   scripts/install-deps.sh --docs   also doxygen (the API reference, target `docs`)
 #   scripts/install-deps.sh --fuzz   also clang-14 and its sanitizer and libFuzzer runtimes
@@ -35,7 +36,7 @@ if [[ "${DAECTL_SKIP_DEPS:-0}" == "1" ]]; then
   exit 0
 fi
 
-packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev libsqlite3-dev sqlite3 libopenmpi-dev openmpi-bin)
+packages=(cmake g++ make libeigen3-dev libsundials-dev libgtest-dev libgmock-dev libbenchmark-dev libtomlplusplus-dev libcli11-dev libsqlite3-dev sqlite3 libopenmpi-dev openmpi-bin libnlopt-cxx-dev)
 if [[ $want_plot -eq 1 ]]; then
   packages+=(python3 python3-matplotlib python3-numpy)
 fi

@@ -7,6 +7,8 @@
 #   daectl_sweep     static library: sweeps of scenarios (docs/sweeps.md): the spec and its
 #                    samplers, the thread pool, the SQLite results (toml++, SQLite3, threads);
 #                    it goes through scenario::load_text/run and instantiates no model itself
+#   daectl_tune      static library: gain tuning over a sweep's plants (docs/tuning.md): the
+#                    [tune] spec, the NLopt optimiser driver, the history database (NLopt)
 #   daectl_cli       the `daectl` program (CLI11), installed to bin/
 #
 # None of these is exported: daectl::daectl and daectl::sim pull no TOML or CLI dependency.
@@ -82,6 +84,42 @@ if(SQLite3_FOUND)
   endif()
   target_link_libraries(daectl_cli PRIVATE daectl_sweep)
   target_compile_definitions(daectl_cli PRIVATE DAECTL_WITH_SWEEP=1)
+
+  # `daectl tune` (docs/tuning.md) needs NLopt's C++ API (Debian: libnlopt-cxx-dev); without it
+  # `daectl tune` says what is missing. Only daectl_tune links it. Debian's libnlopt-dev (C) and
+  # libnlopt-cxx-dev both ship an NLoptConfig.cmake, and nlopt.hpp (inline wrappers of the C API)
+  # comes with the latter only, so it is looked for as well.
+  find_package(NLopt QUIET)
+  find_path(DAECTL_NLOPT_HPP_DIR nlopt.hpp HINTS ${NLOPT_INCLUDE_DIRS})
+  set(_nlopt_usable OFF)
+  if(NLopt_FOUND AND DAECTL_NLOPT_HPP_DIR AND (TARGET NLopt::nlopt_cxx OR TARGET NLopt::nlopt))
+    set(_nlopt_usable ON)
+  endif()
+  option(DAECTL_WITH_NLOPT "daectl tune: gain tuning with NLopt; needs NLopt's C++ header" ${_nlopt_usable})
+  if(DAECTL_WITH_NLOPT)
+    if(NOT _nlopt_usable)
+      message(FATAL_ERROR "daectl: DAECTL_WITH_NLOPT is ON but NLopt with nlopt.hpp was not found (Debian: libnlopt-cxx-dev)")
+    endif()
+    if(TARGET NLopt::nlopt_cxx)
+      set(_nlopt NLopt::nlopt_cxx)
+    else()
+      set(_nlopt NLopt::nlopt)
+    endif()
+    add_library(daectl_tune STATIC
+      tune/history_database.cpp
+      tune/optimiser.cpp
+      tune/robust_objective.cpp
+      tune/spec.cpp
+      tune/tune_command.cpp)
+    target_link_libraries(daectl_tune PUBLIC daectl_sweep
+                                      PRIVATE ${_nlopt} tomlplusplus::tomlplusplus SQLite::SQLite3 daectl_warnings)
+    target_link_libraries(daectl_cli PRIVATE daectl_tune)
+    target_compile_definitions(daectl_cli PRIVATE DAECTL_WITH_TUNE=1)
+    unset(_nlopt)
+  else()
+    message(STATUS "daectl: `daectl tune` is not built: NLopt (with nlopt.hpp) not found or DAECTL_WITH_NLOPT=OFF. Install libnlopt-cxx-dev (scripts/install-deps.sh does).")
+  endif()
+  unset(_nlopt_usable)
 else()
   message(STATUS "daectl: `daectl sweep` is not built: SQLite3 not found. Install libsqlite3-dev (scripts/install-deps.sh does).")
 endif()

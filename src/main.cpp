@@ -6,12 +6,14 @@
 //   daectl sweep SPEC.toml --out DIR [--threads N] [--set key.path=value]... [--export-csv]
 //   daectl sweep SPEC.toml --variant K --resolved
 //   mpirun -n K daectl sweep SPEC.toml --out DIR     (built with MPI: rank 0 writes, the others run)
+//   daectl tune SPEC.toml --out DIR [--threads N] [--set key.path=value]...   (built with NLopt)
 //
 // Exit status: 0 success; 1 a run-time failure (output not writable, the simulation failed:
 // the CSV is left as <name>.csv.partial); 2 bad input (command line or scenario: nothing runs);
 // 130 / 143 interrupted by SIGINT / SIGTERM (the CSV is left as <name>.csv.partial).
 // `sweep` (docs/sweeps.md): 0 every variant ok, 1 some variant failed, 2 bad input, 130 / 143
-// interrupted (the finished variants are kept).
+// interrupted (the finished variants are kept). `tune` (docs/tuning.md): 0 tuned, 1 no feasible
+// gain set or a run-time error, 2 bad input (also: built without NLopt), 130 / 143 interrupted.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -33,6 +35,9 @@
 #include "scenario/scenario.hpp"
 #ifdef DAECTL_WITH_SWEEP
 #include "sweep/sweep_command.hpp"
+#endif
+#ifdef DAECTL_WITH_TUNE
+#include "tune/tune_command.hpp"
 #endif
 
 namespace {
@@ -156,6 +161,19 @@ int main(int argc, char** argv) {
   sweep->add_flag("--resolved", sweep_options.resolved, "print variant K's resolved scenario (what `daectl run` reproduces it from)");
 #endif
 
+  CLI::App* tune = app.add_subcommand("tune", "tune a scenario's gains over a sweep's plants with NLopt (docs/tuning.md)");
+#ifdef DAECTL_WITH_TUNE
+  daectl::tune::TuneOptions tune_options;
+  tune->add_option("spec", tune_options.spec, "tuning spec: a sweep spec with a [tune] table")->required();
+  tune->add_option("--out", tune_options.out, "the tuning's folder: tuned.toml, tune.sqlite, history.csv, validation.csv");
+  tune->add_option("--threads", tune_options.threads, "worker threads per evaluation (default: the number of cores)")->check(CLI::Range(1u, 4096u));
+  tune->add_option("--set", tune_options.sets, "override a key of the base scenario, key.path=value, or sweep.seed/samples, tune.seed/budget/validation_samples (repeatable)")
+      ->allow_extra_args(false);
+#else
+  // Registered anyway, so that the program says what is missing instead of "unknown subcommand".
+  tune->allow_extras();
+#endif
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -170,6 +188,22 @@ int main(int argc, char** argv) {
     return daectl::sweep::sweep_command(sweep_options);
   }
 #endif
+  if (*tune) {
+#ifdef DAECTL_WITH_TUNE
+    return daectl::tune::tune_command(tune_options);
+#else
+    std::cerr << "daectl: error: `daectl tune` is not built into this daectl: it needs NLopt's C++ library"
+#ifndef DAECTL_WITH_SWEEP
+                 " and SQLite3"
+#endif
+                 " when configuring (Debian: libnlopt-cxx-dev"
+#ifndef DAECTL_WITH_SWEEP
+                 " libsqlite3-dev"
+#endif
+                 "; scripts/install-deps.sh installs it), then configure again with -DDAECTL_WITH_NLOPT=ON and rebuild\n";
+    return 2;
+#endif
+  }
   if (*check) {
     try {
       const Scenario s = daectl::scenario::load(file, sets);

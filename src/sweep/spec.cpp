@@ -78,12 +78,12 @@ class Problems {
   std::vector<std::pair<unsigned, std::string>> list_;
 };
 
-/// The text with the lines of the [sweep] table and its sub-tables ([sweep.vary], ...) made empty,
-/// so that the base scenario keeps the spec file's line numbers in every message.
-std::string blank_sweep_lines(const std::string& text) {
+}  // namespace
+
+std::string blank_table_lines(const std::string& text, const std::string& table) {
   std::istringstream in(text);
   std::ostringstream out;
-  bool in_sweep = false;
+  bool in_table = false;
   for (std::string line; std::getline(in, line);) {
     const auto first = line.find_first_not_of(" \t");
     if (first != std::string::npos && line[first] == '[') {
@@ -101,14 +101,16 @@ std::string blank_sweep_lines(const std::string& text) {
       }
       // A multi-line array's element such as "[1, 2]," is no header; the result is checked anyway.
       if (closed && name.find(',') == std::string::npos && !name.empty()) {
-        in_sweep = name == "sweep" || name.rfind("sweep.", 0) == 0;
+        in_table = name == table || name.rfind(table + ".", 0) == 0;
       }
     }
-    if (!in_sweep) out << line;
+    if (!in_table) out << line;
     out << '\n';
   }
   return out.str();
 }
+
+namespace {
 
 const std::vector<std::string> kSweepKeys = {"seed", "samples", "worst", "worst_metrics", "vary"};
 const std::vector<std::string> kDistributions = {"uniform", "normal", "log_uniform", "grid"};
@@ -506,7 +508,7 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
   // found: every problem is reported at once.
 
   // The base scenario: the file without [sweep]. The blanked lines must leave exactly the rest.
-  s.base_text = blank_sweep_lines(text);
+  s.base_text = blank_table_lines(text, "sweep");
   {
     toml::table base;
     try {

@@ -58,6 +58,11 @@ struct SweepSpec {
   [[nodiscard]] std::string variant_resolved(std::uint64_t k) const;
 };
 
+/// `text` with the lines of the table `[table]` and its sub-tables (`[table.vary]`, ...) made empty,
+/// so that what is left keeps the file's line numbers in every message (the base scenario of a
+/// sweep spec; daectl tune blanks its `[tune]` table the same way).
+std::string blank_table_lines(const std::string& text, const std::string& table);
+
 /// `sets`: `key.path=value` of the base scenario, or `sweep.seed=N`, `sweep.samples=N`,
 /// `sweep.worst=N` of the [sweep] table.
 /// Reads `file`, checks the [sweep] table (unknown keys, distributions, bounds, counts) and every

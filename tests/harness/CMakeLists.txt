@@ -339,3 +339,86 @@ if(TARGET daectl_sweep)
   endif()
   set_tests_properties(${_sweep_tests} PROPERTIES LABELS harness TIMEOUT 60)
 endif()
+
+# ---------------------------------------------------------------------------------------------
+# Determinism and a full disk (issue 15; docs/testing.md, "Determinism", "Fault injection"):
+#   harness.run_twice_identical.<robot>  the same scenario and seed with white noise on, run twice
+#                                        (once from another directory, LC_ALL=C): the same CSV,
+#                                        byte for byte; another seed: a different CSV
+#   harness.disk_full                    under `ulimit -f 64` (KiB) the run exits 1 naming the
+#                                        time, the file and EFBIG; only the .partial CSV is left
+set(_twice_cases
+  "delta|delta_dsc_smc_figure8|dsc_smc|disturbance.white_noise.seed|duration_s=0.5"
+  "pkm|pkm_dntsmc_rbf_circle|dntsmc_rbf|disturbance.white_noise.seed|duration_s=0.5"
+  "arm|arm_sampled|sampled|disturbance.white_noise.seed|duration_s=0.5+disturbance.white_noise.sigma=[0.5,0.2]")
+set(_determinism_tests "")
+foreach(_case IN LISTS _twice_cases)
+  string(REPLACE "|" ";" _fields "${_case}")
+  list(GET _fields 0 _robot)
+  list(GET _fields 1 _scenario)
+  list(GET _fields 2 _name)
+  list(GET _fields 3 _seed_key)
+  list(GET _fields 4 _sets)
+  string(REPLACE "+" ";" _sets "${_sets}")  # "+" between the --set values (a value may hold a comma)
+  set(_set_args "")
+  foreach(_s IN LISTS _sets)
+    list(APPEND _set_args --set ${_s})
+  endforeach()
+  add_test(NAME harness.run_twice_identical.${_robot}
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_twice_identical.sh" ${_daectl} ${_scenarios}/${_scenario}.toml ${_name}
+            ${_seed_key} ${CMAKE_BINARY_DIR}/harness/run_twice/${_robot} ${_set_args})
+  list(APPEND _determinism_tests harness.run_twice_identical.${_robot})
+endforeach()
+add_test(NAME harness.disk_full
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml backstepping
+          ${CMAKE_BINARY_DIR}/harness/disk_full)
+set_tests_properties(${_determinism_tests} harness.disk_full PROPERTIES LABELS harness TIMEOUT 120)
+
+# ---------------------------------------------------------------------------------------------
+# Gain tuning (`daectl tune`, src/tune/, docs/tuning.md; built with NLopt, DAECTL_WITH_NLOPT;
+# specs in tests/harness/tune_data/): label harness.
+#   harness.tune_unit            the optimiser driver on analytic functions with known minima
+#                                (tune_optimiser_test.cpp, in daectl_sweep_unit_test): a log-scaled
+#                                gain's optimum to 0.1 %, the global stage leaving the start's basin,
+#                                a constrained optimum, failing regions, no feasible point, seeds
+#   harness.tune_bad_input.*     a bad [tune] table: exit 2 naming file:line:column and the key, nothing written
+#   harness.tune_end_to_end      a small Delta tuning: tuned.toml runs with `daectl run`, and its worst-case
+#                                objective recomputed from those runs equals the recorded one and is
+#                                at most the default gains' (recomputed the same way)
+#   harness.tune_threads         --threads 1 and --threads 2: identical evaluation histories
+#   harness.tune_infeasible      bounds with no feasible gain set: exit 1 and the message; the history kept
+#   harness.tune_unknown_metric  a misspelt objective metric: exit 2 naming it and listing the metrics
+if(TARGET daectl_tune)
+  target_sources(daectl_sweep_unit_test PRIVATE tune_optimiser_test.cpp)
+  target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_tune)
+  add_test(NAME harness.tune_unit COMMAND daectl_sweep_unit_test --gtest_filter=Tune*)
+  set(_tune_tests harness.tune_unit)
+  set(_tune_data "${CMAKE_CURRENT_SOURCE_DIR}/tune_data")
+  set(_tune_bad_unknown_tune_key_expect "bad_unknown_tune_key\\.toml:30:1: unknown key 'tune\\.budgets'; did you mean 'budget'\\?")
+  set(_tune_bad_unknown_gain_expect "bad_unknown_gain\\.toml:35:1: tune\\.gains\\.\"controller\\.epsilonn\": unknown key 'controller\\.epsilonn' \\(controller kind \"dsc_smc\"\\); did you mean 'controller\\.epsilon'\\?")
+  set(_tune_bad_bounds_expect "bad_bounds\\.toml:35:37: tune\\.gains\\.\"controller\\.epsilon\": low = 2\\.0 >= high = 1\\.0 \\(need low < high\\)")
+  set(_tune_bad_scale_expect "bad_scale\\.toml:35:63: tune\\.gains\\.\"controller\\.epsilon\"\\.scale: \"logarithmic\": unknown scale \\(allowed: linear, log\\)")
+  set(_tune_bad_log_low_expect "bad_log_low\\.toml:35:37: tune\\.gains\\.\"controller\\.epsilon\"\\.low = 0\\.0: a log scale needs low > 0")
+  set(_tune_bad_out_of_range_expect "bad_out_of_range\\.toml:36:38: tune\\.gains\\.\"controller\\.lambda1_per_s\"\\.low: controller\\.lambda1_per_s\\[0\\] = -1\\.0: out of range, allowed \\(0, \\+inf\\)")
+  set(_tune_bad_gain_in_sweep_expect "bad_gain_in_sweep\\.toml:36:1: tune\\.gains\\.\"plant\\.mismatch\": 'plant\\.mismatch' also varies in \\[sweep\\.vary\\]")
+  set(_tune_bad_no_objective_expect "bad_no_objective\\.toml:28:1: tune: missing 'objective'")
+  set(_tune_bad_aggregate_expect "bad_aggregate\\.toml:31:22: tune\\.aggregate = \"worstcase\": unknown \\(allowed: worst, mean\\)")
+  foreach(_case unknown_tune_key unknown_gain bounds scale log_low out_of_range gain_in_sweep no_objective aggregate)
+    daectl_add_bad_input("tune_" ${_case} "tune;${_tune_data}/bad_${_case}.toml" "${_tune_bad_${_case}_expect}" _tune_tests)
+  endforeach()
+  daectl_add_bad_input("tune_" set_budget "tune;${_tune_data}/small.toml;--set;tune.budget=0"
+                       "--set tune\\.budget=0: tune\\.budget must be an integer >= 1, got '0'" _tune_tests)
+  set(_tune_out ${CMAKE_BINARY_DIR}/harness/tune)
+  foreach(_test end_to_end threads infeasible unknown_metric)
+    add_test(NAME harness.tune_${_test}
+      COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_${_test}.sh" ${_daectl} ${_tune_data} ${_tune_out}/${_test})
+    list(APPEND _tune_tests harness.tune_${_test})
+  endforeach()
+  set_tests_properties(${_tune_tests} PROPERTIES LABELS harness TIMEOUT 120)
+else()
+  # Without NLopt `daectl tune` exists and says what is missing (exit 2).
+  add_test(NAME harness.tune_not_built
+    COMMAND "${CMAKE_COMMAND}" -DEXE=${_daectl} "-DARGS=tune;x.toml" -DEXPECT_EXIT=2
+            "-DEXPECT_STDERR=daectl tune. is not built into this daectl: it needs NLopt" -P "${PROJECT_SOURCE_DIR}/tests/regression/expect_exit.cmake")
+  set_tests_properties(harness.tune_not_built PROPERTIES LABELS harness TIMEOUT 60)
+endif()
