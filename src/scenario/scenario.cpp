@@ -104,9 +104,9 @@ class Diagnostics {
         }
       }
     }
-    problems_.push_back({where.begin.line > 0 && !from_set ? where.begin.line : 0u, place + ": " + message});
+    problems_.emplace_back(where.begin.line > 0 && !from_set ? where.begin.line : 0u, place + ": " + message);
   }
-  void add_plain(const std::string& message) { problems_.push_back({0u, source_ + ": " + message}); }
+  void add_plain(const std::string& message) { problems_.emplace_back(0u, source_ + ": " + message); }
 
   void throw_if_any() {
     if (problems_.empty()) return;
@@ -405,7 +405,7 @@ void list_with(const Schema<Exp>& schema, std::ostream& os, bool markdown) {
         }
         const std::string def = harness::format_value(k.get(ek, 0));
         if (markdown) {
-          auto escape = [](std::string s) {
+          auto escape = [](const std::string& s) {
             std::string out;
             for (char c : s) out += (c == '|') ? std::string("\\|") : std::string(1, c);
             return out;
@@ -508,7 +508,7 @@ void apply_override(toml::table& root, const std::string& arg, std::map<std::str
       problems.push_back("--set " + arg + ": malformed key path '" + path + "'");
       return;
     }
-    segments.push_back({seg, index});
+    segments.emplace_back(seg, index);
   }
   if (segments.empty() || segments.back().second >= 0) {
     problems.push_back("--set " + arg + ": the key path must end in a key");
@@ -548,7 +548,7 @@ void apply_override(toml::table& root, const std::string& arg, std::map<std::str
     return;
   }
   const std::string last = segments.back().first;
-  value->visit([&](auto&& v) { table->insert_or_assign(last, std::move(v)); });
+  value->visit([&](auto& v) { table->insert_or_assign(last, std::move(v)); });  // v: a node of `parsed`, not used again
   // A node made by --set has no source line: Diagnostics names the argument instead.
   std::string dotted;
   for (const auto& [name, index] : segments) {
@@ -686,7 +686,7 @@ void check_code_points(std::string_view text, const std::string& source) {
     }
     if (text[i] == '#') {  // a comment, to the end of the line
       while (i < text.size() && text[i] != '\n') advance();
-    } else if (string_may_start && (at("\"\"\"") || at("'''"))) {  // a multi-line string
+    } else if (string_may_start && (at(R"(""")") || at("'''"))) {  // a multi-line string
       const std::string_view delimiter = text.substr(i, 3);
       const bool basic = delimiter[0] == '"';
       for (int k = 0; k < 3; ++k) advance();
