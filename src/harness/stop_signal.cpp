@@ -20,6 +20,13 @@ void install_stop_handlers() {
   action.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  // Past a file-size limit (ulimit -f) the kernel sends SIGXFSZ, whose default kills the program
+  // mid-row with no message; ignored, the write fails with EFBIG instead and the CSV writer names
+  // the file and the reason (the run ends with exit 1, its CSV left .partial).
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGXFSZ, &ignore, nullptr);
 }
 
 int stop_signal() noexcept { return g_stop_signal; }

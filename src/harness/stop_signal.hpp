@@ -8,7 +8,8 @@
 
 namespace daectl::harness {
 
-/// Installs the handlers for SIGINT and SIGTERM (idempotent).
+/// Installs the handlers for SIGINT and SIGTERM and ignores SIGXFSZ, so that a file-size limit
+/// is a write error naming the file (EFBIG) rather than a kill (idempotent).
 void install_stop_handlers();
 
 /// The signal that asked to stop (SIGINT or SIGTERM), 0 when none did.

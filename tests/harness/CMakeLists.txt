@@ -422,3 +422,12 @@ else()
             "-DEXPECT_STDERR=daectl tune. is not built into this daectl: it needs NLopt" -P "${PROJECT_SOURCE_DIR}/tests/regression/expect_exit.cmake")
   set_tests_properties(harness.tune_not_built PROPERTIES LABELS harness TIMEOUT 60)
 endif()
+
+# ---------------------------------------------------------------------------------------------
+# A full disk (issue 15; docs/testing.md, "Fault injection"):
+#   harness.disk_full                    under `ulimit -f 64` (KiB) the run exits 1 naming the
+#                                        time, the file and EFBIG; only the .partial CSV is left
+add_test(NAME harness.disk_full
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml backstepping
+          ${CMAKE_BINARY_DIR}/harness/disk_full)
+set_tests_properties(harness.disk_full PROPERTIES LABELS harness TIMEOUT 120)
