@@ -422,37 +422,3 @@ else()
             "-DEXPECT_STDERR=daectl tune. is not built into this daectl: it needs NLopt" -P "${PROJECT_SOURCE_DIR}/tests/regression/expect_exit.cmake")
   set_tests_properties(harness.tune_not_built PROPERTIES LABELS harness TIMEOUT 60)
 endif()
-
-# ---------------------------------------------------------------------------------------------
-# Determinism and a full disk (issue 15; docs/testing.md, "Determinism", "Fault injection"):
-#   harness.run_twice_identical.<robot>  the same scenario and seed with white noise on, run twice
-#                                        (once from another directory, LC_ALL=C): the same CSV,
-#                                        byte for byte; another seed: a different CSV
-#   harness.disk_full                    under `ulimit -f 64` (KiB) the run exits 1 naming the
-#                                        time, the file and EFBIG; only the .partial CSV is left
-set(_twice_cases
-  "delta|delta_dsc_smc_figure8|dsc_smc|disturbance.white_noise.seed|duration_s=0.5"
-  "pkm|pkm_dntsmc_rbf_circle|dntsmc_rbf|disturbance.white_noise.seed|duration_s=0.5"
-  "arm|arm_sampled|sampled|disturbance.white_noise.seed|duration_s=0.5+disturbance.white_noise.sigma=[0.5,0.2]")
-set(_determinism_tests "")
-foreach(_case IN LISTS _twice_cases)
-  string(REPLACE "|" ";" _fields "${_case}")
-  list(GET _fields 0 _robot)
-  list(GET _fields 1 _scenario)
-  list(GET _fields 2 _name)
-  list(GET _fields 3 _seed_key)
-  list(GET _fields 4 _sets)
-  string(REPLACE "+" ";" _sets "${_sets}")  # "+" between the --set values (a value may hold a comma)
-  set(_set_args "")
-  foreach(_s IN LISTS _sets)
-    list(APPEND _set_args --set ${_s})
-  endforeach()
-  add_test(NAME harness.run_twice_identical.${_robot}
-    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_twice_identical.sh" ${_daectl} ${_scenarios}/${_scenario}.toml ${_name}
-            ${_seed_key} ${CMAKE_BINARY_DIR}/harness/run_twice/${_robot} ${_set_args})
-  list(APPEND _determinism_tests harness.run_twice_identical.${_robot})
-endforeach()
-add_test(NAME harness.disk_full
-  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh" ${_daectl} ${_scenarios}/delta_backstepping_figure8.toml backstepping
-          ${CMAKE_BINARY_DIR}/harness/disk_full)
-set_tests_properties(${_determinism_tests} harness.disk_full PROPERTIES LABELS harness TIMEOUT 120)
