@@ -70,7 +70,7 @@ class TestPointRecorder {
     for (int lap = 0; lap < laps; ++lap) {
       for (const auto& tp : square_->test_points()) {
         const double t = lap * square_->lap_duration() + tp.time;
-        if (t <= duration + 1e-12) times_.push_back({t, &tp});
+        if (t <= duration + 1e-12) times_.emplace_back(t, &tp);
       }
     }
     sums_.assign(square_->test_points().size(), Vector3d::Zero());
@@ -82,7 +82,7 @@ class TestPointRecorder {
       const double tp = times_[next_].first;
       Vector3d qi = q;
       if (have_prev_ && t > t_prev_) qi = q_prev_ + (q - q_prev_) * ((tp - t_prev_) / (t - t_prev_));
-      const std::size_t m = static_cast<std::size_t>(times_[next_].second - square_->test_points().data());
+      const auto m = static_cast<std::size_t>(times_[next_].second - square_->test_points().data());
       sums_[m] += qi - times_[next_].second->position;
       ++counts_[m];
       ++next_;
@@ -211,8 +211,8 @@ void validate_values(const PkmExperiment& e) {
   static_assert(!can_run_continuous<DecoupledNtsmc<RbfCompensation>>() && !can_run_continuous<PkmSmc<RbfCompensation>>(),
                 "the mode check below assumes the PKM laws run sampled only");
   if (e.run.mode == LoopMode::kContinuous) {
-    throw std::invalid_argument(std::string("mode = \"continuous\": controller.kind = \"") + (dntsmc ? "dntsmc" : "smc") +
-                                "\" runs sampled only (its switching term is not smooth); use mode = \"sampled\"");
+    throw std::invalid_argument(std::string(R"(mode = "continuous": controller.kind = ")") + (dntsmc ? "dntsmc" : "smc") +
+                                R"(" runs sampled only (its switching term is not smooth); use mode = "sampled")");
   }
   metric_settings(e, s).validate();
   (void)e.disturbance.build();  // the library checks σ, amplitudes, frequencies and phases
