@@ -109,14 +109,15 @@ class Driver {
     return outcome;
   }
 
-  static double penalised_objective(unsigned n, const double* x, double* grad, void* data) {
+  // NLopt's callback types (nlopt_func, nlopt_mfunc) fix the non-const gradient pointer.
+  static double penalised_objective(unsigned n, const double* x, double* grad, void* data) {  // NOLINT(readability-non-const-parameter)
     auto* d = static_cast<std::pair<Driver*, const char*>*>(data);
     (void)grad;  // derivative-free algorithms only
     return d->first->guarded([&] { return d->first->evaluate(x, n, d->second).penalised; });
   }
 
   /// COBYLA's objective: the objective itself unless the trial failed (the constraints are separate).
-  static double plain_objective(unsigned n, const double* x, double* grad, void* data) {
+  static double plain_objective(unsigned n, const double* x, double* grad, void* data) {  // NOLINT(readability-non-const-parameter)
     auto* d = static_cast<std::pair<Driver*, const char*>*>(data);
     (void)grad;
     return d->first->guarded([&] {
@@ -125,7 +126,8 @@ class Driver {
     });
   }
 
-  static void constraint_values(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data) {
+  static void constraint_values(unsigned m, double* result, unsigned n, const double* x, double* grad,  // NOLINT(readability-non-const-parameter)
+                                void* data) {
     auto* d = static_cast<std::pair<Driver*, const char*>*>(data);
     (void)grad;
     d->first->guarded([&] {

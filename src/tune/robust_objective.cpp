@@ -41,7 +41,9 @@ std::vector<sweep::VariantOutcome> run_plants(const TuneSpec& spec, const sweep:
   // The gains go into the base overrides: a gain is never a varied key (load_spec checks), so
   // the order against the plant's own overrides does not matter.
   sweep::SweepSpec with_gains = plants;
-  for (std::string& o : spec.gain_overrides(values)) with_gains.base_sets.push_back(std::move(o));
+  if (!values.empty()) {
+    for (std::string& o : spec.gain_overrides(values)) with_gains.base_sets.push_back(std::move(o));
+  }
   std::vector<std::uint64_t> indices(plants.variants);
   for (std::uint64_t k = 0; k < plants.variants; ++k) indices[k] = k;
   std::vector<sweep::VariantOutcome> out(plants.variants);

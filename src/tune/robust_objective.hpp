@@ -28,8 +28,9 @@ class UnknownMetric : public std::runtime_error {
 };
 
 /// Runs plants 0..plants.variants-1 of `plants` with the gains `values` (in the order of
-/// spec.gains) on `threads` threads, each in `tmp`/plant_<k> (removed afterwards); the outcomes in
-/// index order. Interrupted runs come back as such (kInterrupted) once `stop` is set.
+/// spec.gains; none: the base scenario's own gains) on `threads` threads, each in
+/// `tmp`/plant_<k> (removed afterwards); the outcomes in index order. Interrupted runs come back
+/// as such (kInterrupted) once `stop` is set.
 std::vector<sweep::VariantOutcome> run_plants(const TuneSpec& spec, const sweep::SweepSpec& plants, const std::vector<double>& values,
                                               unsigned threads, const std::filesystem::path& tmp, sweep::StopFlag& stop,
                                               const sweep::Tick& tick = {});

@@ -63,9 +63,9 @@ std::string describe(const toml::node& n) {
 class Problems {
  public:
   void add(const toml::source_region& r, const std::string& source, const std::string& message) {
-    list_.push_back({r.begin.line, where_of(source, r) + ": " + message});
+    list_.emplace_back(r.begin.line, where_of(source, r) + ": " + message);
   }
-  void add_at(unsigned line, const std::string& message) { list_.push_back({line, message}); }
+  void add_at(unsigned line, const std::string& message) { list_.emplace_back(line, message); }
   void throw_if_any() {
     if (list_.empty()) return;
     std::stable_sort(list_.begin(), list_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -149,7 +149,7 @@ void walk_gains(const toml::table& t, const std::string& prefix, const std::stri
     const std::string label = "tune.gains.\"" + path + "\"";
     const toml::table* sub = v.as_table();
     if (sub == nullptr) {
-      problems.add(k.source(), source, label + ": expected a table { low = ..., high = ..., scale = \"linear\" | \"log\" }, got " + describe(v));
+      problems.add(k.source(), source, label + R"(: expected a table { low = ..., high = ..., scale = "linear" | "log" }, got )" + describe(v));
       continue;
     }
     if (!sub->contains("low") && !sub->contains("high") && !sub->contains("scale") && !sub->empty()) {
@@ -475,7 +475,11 @@ TuneSpec parse_spec(const std::string& text, const std::string& source, const st
     std::map<std::string, std::vector<int>> components;
     for (GainEntry& e : entries) {
       Gain& g = e.gain;
-      const auto [key, component] = split_component(g.path);
+      // Named copies, not a structured binding: the lambdas below capture them (C++20 allows
+      // capturing a binding, clang 14 does not).
+      const std::pair<std::string, int> split = split_component(g.path);
+      const std::string key = split.first;
+      const int component = split.second;
       if (component == -2) {
         problems.add(e.region, source, e.label + ": malformed component index (write \"key[i]\", i = 0, 1, ...)");
         continue;
@@ -555,7 +559,7 @@ TuneSpec parse_spec(const std::string& text, const std::string& source, const st
       }
     }
     for (const auto& [key, path] : whole_vector) {
-      if (components.count(key)) {
+      if (components.contains(key)) {
         problems.add_at(0, source + ": tune.gains.\"" + path + "\" sets every component of '" + key + "' and a component of it is tuned too: choose one");
       }
     }

@@ -169,16 +169,22 @@ int tune_command(const TuneOptions& o) {
     HistoryDatabase db(out / "tune.sqlite");
     // Columns: the gains, the objective, each term and constraint aggregate, status.
     sweep::Table history;
-    history.columns = {"evaluation", "stage"};
-    std::vector<std::string> types = {"INTEGER", "TEXT"};
-    for (const Gain& g : spec.gains) history.columns.push_back(g.path), types.push_back(g.integer ? "INTEGER" : "REAL");
-    history.columns.push_back("objective"), types.push_back("REAL");
-    history.columns.push_back("penalised_objective"), types.push_back("REAL");
-    for (const ObjectiveTerm& t : spec.objective) history.columns.push_back(std::string(name(spec.aggregate)) + "." + t.metric), types.push_back("REAL");
-    for (const Constraint& c : spec.constraints) history.columns.push_back("max." + c.metric), types.push_back("REAL");
-    for (const char* c : {"status", "reason"}) history.columns.push_back(c), types.push_back("TEXT");
-    history.columns.push_back("failed_plants"), types.push_back("INTEGER");
-    history.columns.push_back("wall_time_s"), types.push_back("REAL");
+    std::vector<std::string> types;
+    const auto column = [&](std::string name, const char* type) {
+      history.columns.emplace_back(std::move(name));
+      types.emplace_back(type);
+    };
+    column("evaluation", "INTEGER");
+    column("stage", "TEXT");
+    for (const Gain& g : spec.gains) column(g.path, g.integer ? "INTEGER" : "REAL");
+    column("objective", "REAL");
+    column("penalised_objective", "REAL");
+    for (const ObjectiveTerm& t : spec.objective) column(std::string(name(spec.aggregate)) + "." + t.metric, "REAL");
+    for (const Constraint& c : spec.constraints) column("max." + c.metric, "REAL");
+    column("status", "TEXT");
+    column("reason", "TEXT");
+    column("failed_plants", "INTEGER");
+    column("wall_time_s", "REAL");
     db.create("evaluations", history.columns, types);
     {
       sweep::Table info;
@@ -193,7 +199,7 @@ int tune_command(const TuneOptions& o) {
       add_plants(plants, "training", spec.training);
       add_plants(plants, "validation", spec.validation);
       std::vector<std::string> plant_types = {"TEXT", "INTEGER"};
-      for (const sweep::VariedKey& k : spec.training.keys) plant_types.push_back(k.distribution.integer ? "INTEGER" : "REAL");
+      for (const sweep::VariedKey& k : spec.training.keys) plant_types.emplace_back(k.distribution.integer ? "INTEGER" : "REAL");
       db.write("plants", plants, plant_types);
     }
 
@@ -345,7 +351,9 @@ int tune_command(const TuneOptions& o) {
 
     // Held-out validation: the default and the tuned gains on plants the optimiser never saw.
     std::cout << "\nvalidation on " << spec.validation.variants << " held-out plants (seed " << spec.validation.seed << "):\n" << std::flush;
-    const std::vector<sweep::VariantOutcome> default_runs = run_plants(spec, spec.validation, defaults, threads, tmp / "default", stop, tick);
+    // The default row is the base scenario itself (a whole-vector gain's start sets every
+    // component to the first one's value; the base scenario keeps its own vector).
+    const std::vector<sweep::VariantOutcome> default_runs = run_plants(spec, spec.validation, {}, threads, tmp / "default", stop, tick);
     const std::vector<sweep::VariantOutcome> tuned_runs = run_plants(spec, spec.validation, tuned, threads, tmp / "tuned", stop, tick);
     fs::remove_all(tmp, ec);
     if (harness::stop_signal() != 0) {
