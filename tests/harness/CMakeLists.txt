@@ -388,6 +388,7 @@ set_tests_properties(${_determinism_tests} harness.disk_full PROPERTIES LABELS h
 #   harness.tune_threads         --threads 1 and --threads 2: identical evaluation histories
 #   harness.tune_infeasible      bounds with no feasible gain set: exit 1 and the message; the history kept
 #   harness.tune_unknown_metric  a misspelt objective metric: exit 2 naming it and listing the metrics
+#   harness.tune_interrupt       SIGINT / SIGTERM mid-tuning: exit 130 / 143, the finished evaluations kept
 if(TARGET daectl_tune)
   target_sources(daectl_sweep_unit_test PRIVATE tune_optimiser_test.cpp)
   target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_tune)
@@ -409,7 +410,7 @@ if(TARGET daectl_tune)
   daectl_add_bad_input("tune_" set_budget "tune;${_tune_data}/small.toml;--set;tune.budget=0"
                        "--set tune\\.budget=0: tune\\.budget must be an integer >= 1, got '0'" _tune_tests)
   set(_tune_out ${CMAKE_BINARY_DIR}/harness/tune)
-  foreach(_test end_to_end threads infeasible unknown_metric)
+  foreach(_test end_to_end threads infeasible unknown_metric interrupt)
     add_test(NAME harness.tune_${_test}
       COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_${_test}.sh" ${_daectl} ${_tune_data} ${_tune_out}/${_test})
     list(APPEND _tune_tests harness.tune_${_test})
