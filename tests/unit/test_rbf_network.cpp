@@ -301,6 +301,87 @@ TEST(RbfModel, FixedAndDynamicNetworksAgree) {
   }
 }
 
+// --- the vectorised kernel (approximation/detail/gaussian_layer_kernel.hpp) --------------------
+
+using daectl::approximation::detail::GaussianKernelIsa;
+using daectl::approximation::detail::GaussianLayerView;
+
+/// Every form of the kernel this processor runs (the baseline always; AVX2 and AVX-512 where the
+/// processor has them: the machine running the tests decides what is covered).
+std::vector<GaussianKernelIsa> available_kernel_isas() {
+  std::vector<GaussianKernelIsa> isas;
+  for (const GaussianKernelIsa isa : {GaussianKernelIsa::kBaseline, GaussianKernelIsa::kAvx2Fma, GaussianKernelIsa::kAvx512}) {
+    if (daectl::approximation::detail::gaussian_kernel_isa_available(isa)) isas.push_back(isa);
+  }
+  return isas;
+}
+
+/// Distance in units in the last place between a computed value and std::exp's.
+double ulps_from(double value, double reference) {
+  return std::abs(value - reference) / (std::nextafter(reference, 2.0 * reference + 1.0) - reference);
+}
+
+TEST(RbfKernel, ExponentialIsWithinFourUlpOfStdExpAndUnderflowsToZeroBelowMinus708) {
+  // One input at x̃ = 1 and centres at 0: ‖x̃ − c‖² = 1, so h_j = exp(−1/(2 b_j²)) = exp(a_j)
+  // with a_j the stored −1/(2 b_j²). m = 1003 covers every tail length of 4 and 8 lanes.
+  const int m = 1003;
+  std::vector<double> centres(m, 0.0), sq_norm(m, 0.0), a(m), h(m);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> wide(-720.0, 0.0), narrow(-1.0, 0.0);
+  const double m2x = -2.0;
+  for (const GaussianKernelIsa isa : available_kernel_isas()) {
+    double worst = 0.0;
+    for (int rep = 0; rep < 50; ++rep) {
+      for (int j = 0; j < m; ++j) a[j] = j % 2 == 0 ? wide(rng) : narrow(rng);
+      a[0] = 0.0;
+      a[1] = -708.0;
+      a[2] = -708.0001;
+      a[3] = -1e300;
+      const GaussianLayerView v{centres.data(), sq_norm.data(), a.data(), nullptr, m};
+      daectl::approximation::detail::gaussian_layer_hidden<1>(v, &m2x, 1.0, h.data(), isa);
+      for (int j = 0; j < m; ++j) {
+        if (a[j] < -708.0) {
+          EXPECT_EQ(h[j], 0.0) << "a = " << a[j] << ", isa " << static_cast<int>(isa);
+        } else {
+          worst = std::max(worst, ulps_from(h[j], std::exp(a[j])));
+        }
+      }
+      EXPECT_EQ(h[0], 1.0);
+    }
+    EXPECT_LE(worst, 4.0) << "isa " << static_cast<int>(isa);
+  }
+}
+
+TEST(RbfKernel, EveryFormAgreesWithTheScalarFormulaAndANaNStaysNaN) {
+  const Data d = compensator_data(600, 9);
+  RbfTrainingOptions o;
+  o.num_centres = 37;  // not a multiple of 4 or 8: the tail goes through the padded pack
+  const GaussianRbf<9, 3, Eigen::Dynamic> net = GaussianRbf<9, 3, Eigen::Dynamic>::train(d.x, d.y, o);
+  for (int i = 0; i < 10; ++i) {
+    const Input9 xn = net.input_scaling().normalise(d.x.row(i).transpose());
+    Eigen::Vector3d y_ref = net.weights().row(37).transpose();
+    for (int j = 0; j < 37; ++j) {
+      const double d2 = (xn - net.centres().row(j).transpose()).squaredNorm();
+      y_ref += net.weights().row(j).transpose() * std::exp(-d2 / (2.0 * net.widths()(j) * net.widths()(j)));
+    }
+    const Input9 m2x = -2.0 * xn;
+    GaussianLayerView v{net.centres().data(), nullptr, nullptr, net.weights().data(), 37};
+    const Eigen::VectorXd sq_norm = net.centres().rowwise().squaredNorm();
+    const Eigen::VectorXd a = (-0.5 / net.widths().array().square()).matrix();
+    v.centre_sq_norm = sq_norm.data();
+    v.neg_half_inv_width_sq = a.data();
+    for (const GaussianKernelIsa isa : available_kernel_isas()) {
+      Eigen::Vector3d y;
+      daectl::approximation::detail::gaussian_layer_outputs<9, 3>(v, m2x.data(), xn.squaredNorm(), y.data(), isa);
+      EXPECT_EIGEN_NEAR(y, y_ref, 1e-13, 1e-13 * y_ref.cwiseAbs().maxCoeff()) << "isa " << static_cast<int>(isa);
+      Eigen::VectorXd h(37);
+      const Input9 nan_input = Input9::Constant(std::numeric_limits<double>::quiet_NaN());
+      daectl::approximation::detail::gaussian_layer_hidden<9>(v, nan_input.data(), 0.0, h.data(), isa);
+      EXPECT_TRUE(h.array().isNaN().all()) << "a NaN input must not become a plausible h; isa " << static_cast<int>(isa);
+    }
+  }
+}
+
 TEST(RbfModel, NonFiniteInputGivesNaNAndDefaultNetworkIsZero) {
   const Small net = small_network();
   const Eigen::Matrix<double, 1, 1> nan_out = net.evaluate(Eigen::Vector2d(std::nan(""), 0.0));

@@ -26,14 +26,13 @@
 ///   unit lets the network represent an output offset (e.g. τ_c2 ≈ 765…772 in §7) without
 ///   large cancelling weights.
 ///
-/// **Evaluation** (`evaluate`, `const noexcept`, no heap): normalise; for each block of
-/// `kBlockSize` centres the squared distances by one matrix–vector product
-/// (‖c_j‖² − 2C x̃ + ‖x̃‖², with ‖c_j‖² precomputed), h_j by `std::exp` (glibc's scalar exp
-/// measured faster here than Eigen's packet exp: 0.68 vs 0.99 µs for 200 values), accumulate
-/// Wᵀ H; de-normalise. A non-finite input returns an all-NaN output explicitly (the clamp of
-/// the distance at 0 must not turn NaN into a plausible number).
-/// Measured (benchmarks/bench_rbf.cpp, -O2, this shared 2-core machine): `evaluate` at 9/3/200
-/// ≈ 1.1–1.6 µs (fixed and dynamic alike).
+/// **Evaluation** (`evaluate`, `const noexcept`, no heap): normalise; then, four centres at a
+/// time, the squared distances ‖c_j‖² − 2 c_jᵀx̃ + ‖x̃‖² (‖c_j‖² precomputed), h_j by a
+/// vectorised exponential, and the accumulation of Wᵀ H (detail/gaussian_layer_kernel.hpp: what
+/// it computes, its accuracy, and how it uses AVX2 + FMA where the processor has them without
+/// asking for a compiler flag); de-normalise. A non-finite input returns an all-NaN output
+/// explicitly (the clamp of the distance at 0 must not turn NaN into a plausible number).
+/// Measured: benchmarks/bench_rbf.cpp and docs/performance.md.
 ///
 /// **Fixed vs. dynamic number of centres.** `NumCentres` is a compile-time size (the
 /// compensator: `GaussianRbf<9, 3, 200>`) or `Eigen::Dynamic`. The fixed form is the default
@@ -44,10 +43,9 @@
 /// too large to live comfortably on the stack: a fixed network occupies ≈ 8·m·(n + p + 3)
 /// bytes, and Eigen rejects at compile time any fixed member above EIGEN_STACK_ALLOCATION_LIMIT
 /// (128 kB; the m × n centre matrix is the largest, so m ≤ ≈ 1800 at n = 9). Its storage is
-/// allocated once at training or loading; `evaluate` still never allocates because it works on
-/// fixed-capacity blocks of `kBlockSize` centres on the stack, the same code path as the fixed
-/// form. Both forms give the same results for the same parameters (bitwise when m ≥ 64, where
-/// both use 64-centre blocks; to round-off otherwise).
+/// allocated once at training or loading; `evaluate` still never allocates: it works on the
+/// parameters in place with a fixed number of registers, the same code path as the fixed form.
+/// Both forms give bit-identical results for the same parameters.
 ///
 /// Online adaptation of W (§6.4, off by default) needs the hidden vector: `hidden_layer`
 /// returns H for a normalised input; the weights of a network are immutable, so an adaptive
@@ -65,6 +63,7 @@
 #include "daectl/core/scalar.hpp"
 #include "daectl/core/types.hpp"
 #include "daectl/core/validation.hpp"
+#include "daectl/approximation/detail/gaussian_layer_kernel.hpp"
 
 namespace daectl::approximation {
 
@@ -109,15 +108,15 @@ class GaussianRbf {
   static_assert(NumInputs >= 1 && NumOutputs >= 1, "GaussianRbf needs at least one input and one output");
   static_assert(NumCentres >= 1 || NumCentres == Eigen::Dynamic,
                 "NumCentres must be positive or Eigen::Dynamic");
+  // The kernel reads c_j(k) at k·m + j and W(j, i) at i·(m + 1) + j: column-major storage (a
+  // single row is the same layout either way).
+  static_assert(!Matrix<double, NumCentres, NumInputs>::IsRowMajor || NumCentres == 1, "centres must be column-major");
 
  public:
   static constexpr int kNumInputs = NumInputs;
   static constexpr int kNumOutputs = NumOutputs;
   static constexpr int kNumCentres = NumCentres;
   static constexpr int kNumHidden = NumCentres == Eigen::Dynamic ? Eigen::Dynamic : NumCentres + 1;
-  /// Centres processed per block in `evaluate` (the fixed stack capacity of the scratch).
-  static constexpr int kBlockSize =
-      NumCentres == Eigen::Dynamic ? 64 : (NumCentres < 64 ? NumCentres : 64);
 
   using InputVector = Vector<double, NumInputs>;
   using OutputVector = Vector<double, NumOutputs>;
@@ -171,15 +170,8 @@ class GaussianRbf {
     if (!x.allFinite()) return OutputVector::Constant(std::numeric_limits<double>::quiet_NaN());
     const InputVector xn = input_scaling_.normalise(x);
     const InputVector m2x = -2.0 * xn;
-    const double xn_sq = xn.squaredNorm();
-    const Eigen::Index m = num_centres();
-    OutputVector acc = weights_.row(m).transpose();
-    Block h;
-    for (Eigen::Index j0 = 0; j0 < m; j0 += kBlockSize) {
-      const Eigen::Index len = std::min<Eigen::Index>(kBlockSize, m - j0);
-      gaussian_block(m2x, xn_sq, j0, len, h);
-      acc.noalias() += weights_.middleRows(j0, len).transpose() * h;
-    }
+    OutputVector acc;
+    detail::gaussian_layer_outputs<NumInputs, NumOutputs>(layer_view(), m2x.data(), xn.squaredNorm(), acc.data());
     return output_scaling_.denormalise(acc);
   }
 
@@ -188,13 +180,7 @@ class GaussianRbf {
   void hidden_layer(const Eigen::Ref<const InputVector>& x_normalised, Eigen::Ref<HiddenVector> h) const noexcept {
     const Eigen::Index m = num_centres();
     const InputVector m2x = -2.0 * x_normalised;
-    const double xn_sq = x_normalised.squaredNorm();
-    Block blk;
-    for (Eigen::Index j0 = 0; j0 < m; j0 += kBlockSize) {
-      const Eigen::Index len = std::min<Eigen::Index>(kBlockSize, m - j0);
-      gaussian_block(m2x, xn_sq, j0, len, blk);
-      h.segment(j0, len) = blk;
-    }
+    detail::gaussian_layer_hidden<NumInputs>(layer_view(), m2x.data(), x_normalised.squaredNorm(), h.data());
     h(m) = 1.0;
   }
 
@@ -228,18 +214,15 @@ class GaussianRbf {
   }
 
  private:
-  using Block = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kBlockSize, 1>;
-
-  /// h_j for j = j0 … j0 + len − 1 into blk (len ≤ kBlockSize), with
-  /// ‖x̃ − c_j‖² = ‖c_j‖² − 2 c_jᵀx̃ + ‖x̃‖² (one matrix–vector product per block; see the
-  /// accuracy note at `evaluate`). `m2x` = −2 x̃, `xn_sq` = ‖x̃‖².
-  void gaussian_block(const InputVector& m2x, double xn_sq, Eigen::Index j0, Eigen::Index len,
-                      Block& blk) const noexcept {
-    blk = centre_sq_norm_.segment(j0, len);
-    blk.noalias() += centres_.middleRows(j0, len) * m2x;
-    for (Eigen::Index i = 0; i < len; ++i) {
-      blk(i) = std::exp(std::max(blk(i) + xn_sq, 0.0) * neg_half_inv_width_sq_(j0 + i));
-    }
+  /// The parameters as the kernel reads them (column-major, centres along the rows).
+  [[nodiscard]] detail::GaussianLayerView layer_view() const noexcept {
+    detail::GaussianLayerView v;
+    v.centres = centres_.data();
+    v.centre_sq_norm = centre_sq_norm_.data();
+    v.neg_half_inv_width_sq = neg_half_inv_width_sq_.data();
+    v.weights = weights_.data();
+    v.num_centres = num_centres();
+    return v;
   }
 
   /// Throws std::invalid_argument("GaussianRbf.<member> = <value>: must be …") or, for
