@@ -45,9 +45,7 @@
 #include "daectl/approximation/detail/rbf_text_records.hpp"
 #include "daectl/approximation/rbf_network.hpp"
 
-namespace daectl::approximation {
-
-namespace detail {
+namespace daectl::approximation::detail {
 
 /// `GaussianRbf::save`, `save_to_file`, `load` and `load_from_file`, on the network's public
 /// interface.
@@ -163,10 +161,10 @@ struct RbfTextFormat {
         rd.fail("expected 3 sizes (inputs, outputs, centres), found " + std::to_string(tok.size() - 1));
       }
       const char* names[3] = {"inputs", "outputs", "centres"};
-      for (int k = 0; k < 3; ++k) {
-        if (!RbfTextReader::parse_int(tok[static_cast<std::size_t>(k + 1)], sizes[k]) || sizes[k] < 0) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        if (!RbfTextReader::parse_int(tok[k + 1], sizes[k]) || sizes[k] < 0) {
           rd.fail(std::string("expected a non-negative integer number of ") + names[k] + ", found '" +
-                  quoted_token(tok[static_cast<std::size_t>(k + 1)]) + "'");
+                  quoted_token(tok[k + 1]) + "'");
         }
       }
       if (sizes[0] != Network::kNumInputs) {
@@ -192,7 +190,7 @@ struct RbfTextFormat {
     const auto m = static_cast<Eigen::Index>(sizes[2]);
     // The longest valid record is the widths line: m numbers of at most 24 characters each
     // (%.17g of a double) plus the keyword; no line of this file may be longer.
-    const long long widest = std::max<long long>({sizes[0], sizes[1], sizes[2]});
+    const auto widest = std::max<long long>({sizes[0], sizes[1], sizes[2]});
     rd.set_max_line_length(static_cast<std::size_t>(64 + 26 * widest));
     // A dynamic network allocates what the file declares. A file of m centres holds at least
     // 2m lines of a few bytes each: a count the rest of a seekable stream cannot hold is
@@ -265,6 +263,4 @@ struct RbfTextFormat {
   }
 };
 
-}  // namespace detail
-
-}  // namespace daectl::approximation
+}  // namespace daectl::approximation::detail

@@ -67,7 +67,7 @@ inline std::vector<Eigen::Index> kmeans_plus_plus_seeding(const Eigen::MatrixXd&
   chosen.reserve(static_cast<std::size_t>(m));
   if (m == 0) return chosen;
   Eigen::VectorXd d2 = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
-  Eigen::Index next = static_cast<Eigen::Index>(uniform_index(rng, static_cast<std::uint64_t>(n)));
+  auto next = static_cast<Eigen::Index>(uniform_index(rng, static_cast<std::uint64_t>(n)));
   for (Eigen::Index c = 0; c < m; ++c) {
     chosen.push_back(next);
     if (c + 1 == m) break;

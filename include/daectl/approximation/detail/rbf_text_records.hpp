@@ -29,7 +29,7 @@ inline constexpr long long kRbfMaxCentres = 10'000'000;
 inline std::string exact_text(double v) {
   char buf[64];
   const std::to_chars_result r = std::to_chars(buf, buf + sizeof(buf), v, std::chars_format::general, 17);
-  return std::string(buf, r.ptr);
+  return {buf, r.ptr};
 }
 
 /// A token as a message shows it: at most 32 characters, bytes outside printable ASCII as \xHH,
