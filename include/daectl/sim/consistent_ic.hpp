@@ -119,12 +119,14 @@ std::string non_finite_kkt_member(const Model& model, const Vector<double, Model
   return msg + ", q = " + format_vector(q) + ", v = " + format_vector(v);
 }
 
-/// Throws ConsistencyError "<what> at t = … s: <member> returned (…) …" if `value` is not finite.
-template <class Value>
-void require_finite_return(const char* what, const char* member, const Value& value, double t,
-                           const std::string& state) {
-  const std::string msg = non_finite_return(member, value, t);
-  if (!msg.empty()) throw ConsistencyError(std::string(what) + " at t = " + format_number(t) + " s: " + msg + ", " + state);
+/// Throws ConsistencyError "<what> at t = … s: <member> returned (…) …, <state()>" if `value` is
+/// not finite. `state` is called only then: the projections run at every sample of a
+/// re-initialising loop, which must not allocate (tests/alloc).
+template <class Value, class StateText>
+void require_finite_return(const char* what, const char* member, const Value& value, double t, const StateText& state) {
+  if (value.allFinite()) return;
+  throw ConsistencyError(std::string(what) + " at t = " + format_number(t) + " s: " + non_finite_return(member, value, t) +
+                         ", " + state());
 }
 }  // namespace detail
 
@@ -140,17 +142,20 @@ Vector<double, Model::kNumCoordinates> project_positions(const Model& model, con
     return q0;
   } else if constexpr (HasPositionProjection<Model>) {
     Vector<double, n> q = model.project_positions(q0);
-    detail::require_finite_return("position projection", "project_positions(q)", q, t, "q = " + format_vector(q0));
+    detail::require_finite_return("position projection", "project_positions(q)", q, t,
+                                  [&] { return "q = " + format_vector(q0); });
     return q;
   } else {
     using Names = detail::MemberNames<Model>;
     Vector<double, n> q = q0;
     for (int iter = 0; iter < 50; ++iter) {
       const Vector<double, m> g = constraint_values(model, q, t);
-      detail::require_finite_return("position projection", Names::constraints, g, t, "q = " + format_vector(q));
+      detail::require_finite_return("position projection", Names::constraints, g, t,
+                                    [&] { return "q = " + format_vector(q); });
       if (g.cwiseAbs().maxCoeff() <= 1e-14 * (1.0 + q.cwiseAbs().maxCoeff())) return q;
       const Matrix<double, m, n> gq = constraint_jacobian(model, q, t);
-      detail::require_finite_return("position projection", Names::constraint_jacobian, gq, t, "q = " + format_vector(q));
+      detail::require_finite_return("position projection", Names::constraint_jacobian, gq, t,
+                                    [&] { return "q = " + format_vector(q); });
       const DenseLu<m> lu(gq * gq.transpose());
       if (!(lu.min_abs_pivot() > 0.0)) {
         throw ConsistencyError("position projection at t = " + format_number(t) + " s: G Gᵀ is singular at q = " +
@@ -179,19 +184,20 @@ Vector<double, Model::kNumCoordinates> project_velocities(const Model& model, co
   } else if constexpr (HasVelocityProjection<Model>) {
     Vector<double, n> v_projected = model.project_velocities(q, v);
     detail::require_finite_return("velocity projection", "project_velocities(q, v)", v_projected, t,
-                                  "q = " + format_vector(q) + ", v = " + format_vector(v));
+                                  [&] { return "q = " + format_vector(q) + ", v = " + format_vector(v); });
     return v_projected;
   } else {
     const Matrix<double, m, n> gq = constraint_jacobian(model, q, t);
     detail::require_finite_return("velocity projection", detail::MemberNames<Model>::constraint_jacobian, gq, t,
-                                  "q = " + format_vector(q));
+                                  [&] { return "q = " + format_vector(q); });
     const DenseLu<m> lu(gq * gq.transpose());
     if (!(lu.min_abs_pivot() > 0.0)) {
       throw ConsistencyError("velocity projection at t = " + format_number(t) + " s: G Gᵀ is singular at q = " +
                              format_vector(q) + detail::rank_deficiency_detail(gq));
     }
     const Vector<double, m> dg_dt = constraint_time_derivative(model, q, t);
-    detail::require_finite_return("velocity projection", "constraint_time_derivative(q, t)", dg_dt, t, "q = " + format_vector(q));
+    detail::require_finite_return("velocity projection", "constraint_time_derivative(q, t)", dg_dt, t,
+                                  [&] { return "q = " + format_vector(q); });
     const Vector<double, m> violation = gq * v + dg_dt;
     return v - gq.transpose() * lu.solve(violation);
   }
@@ -344,7 +350,7 @@ void consistent_state(const System& system, double t, const Vector<double, Syste
   if constexpr (m > 0) {
     const Matrix<double, m, n> g_in = constraint_jacobian(model, q_in, t);
     detail::require_finite_return("consistent initial state", detail::MemberNames<typename System::Model>::constraint_jacobian,
-                                  g_in, t, "q = " + format_vector(q_in));
+                                  g_in, t, [&] { return "q = " + format_vector(q_in); });
     const std::string rank = detail::rank_deficiency_detail<m, n>(g_in);
     if (!rank.empty()) {
       throw ConsistencyError("consistent initial state at t = " + format_number(t) + " s, q = " + format_vector(q_in) +
