@@ -3,6 +3,7 @@
 # .clang-tidy on the library's headers and the program's sources. Zero findings is the bar.
 #
 #   scripts/run-tidy.sh               analyse include/ and src/ (build-tidy/, configured only)
+#   scripts/run-tidy.sh --all         also the translation units of the DEFERRED files (below)
 #   scripts/run-tidy.sh --self-test   prove that it fails: tests/tidy/finding.cpp (a known
 #                                     finding) must be reported and fail, tests/tidy/clean.cpp
 #                                     (the same code fixed) must pass
@@ -16,7 +17,9 @@
 # (include/daectl and src/), each reported once however many TUs include it.
 #
 # DEFERRED: files whose owners fix their findings themselves (being edited in parallel when the
-# check was introduced). Their findings are printed under "deferred" and do not fail the run;
+# check was introduced). Their own translation units (src/main.cpp, src/sweep/*.cpp,
+# src/tune/*.cpp) are analysed only with --all, which halves the run: the headers they include are
+# covered by the other TUs. Their findings are printed under "deferred" and do not fail the run;
 # remove an entry once its file is clean.
 #
 # Exit status: 0 no finding; 1 findings (or a TU that does not compile); 2 usage or setup.
@@ -36,11 +39,13 @@ tidy=${CLANG_TIDY:-clang-tidy-14}
 build=${BUILD_DIR:-$root/build-tidy}
 jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
 
-usage() { echo "usage: $0 [--self-test]" >&2; }
+usage() { echo "usage: $0 [--self-test | --all]" >&2; }
 mode=run
+all=0
 case "${1:-}" in
   "") ;;
   --self-test) mode=self-test ;;
+  --all) all=1 ;;
   -h|--help) usage; exit 0 ;;
   *) echo "run-tidy: unknown argument '$1'" >&2; usage; exit 2 ;;
 esac
@@ -142,11 +147,25 @@ if ! cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_EXPORT_COMPIL
 fi
 rm -f "$build.configure.log"
 
-mapfile -t tus < <(grep -oE '"file": *"[^"]*"' "$build/compile_commands.json" | sed -E 's/"file": *"([^"]*)"/\1/' |
+mapfile -t sources < <(grep -oE '"file": *"[^"]*"' "$build/compile_commands.json" | sed -E 's/"file": *"([^"]*)"/\1/' |
   grep -E "^$root/src/.*\.cpp$" | sort -u)
+tus=()
+skipped=0
+for tu in "${sources[@]}"; do
+  rel=${tu#"$root"/}
+  deferred_tu=0
+  for d in "${DEFERRED[@]}"; do
+    case "$rel" in "$d"*) deferred_tu=1 ;; esac
+  done
+  if [ "$deferred_tu" -eq 1 ] && [ "$all" -eq 0 ]; then
+    skipped=$((skipped + 1))
+  else
+    tus+=("$tu")
+  fi
+done
 tus+=("$build/tests/header_check/daectl_daectl_hpp.cpp" "$build/tests/header_check/daectl_sim_hpp.cpp")
 for tu in "${tus[@]}"; do
   [ -f "$tu" ] || { echo "run-tidy: $tu is missing (tests/CMakeLists.txt's header check?)" >&2; exit 2; }
 done
-echo "run-tidy: $tidy on ${#tus[@]} translation units, $jobs at a time"
+echo "run-tidy: $tidy on ${#tus[@]} translation units, $jobs at a time ($skipped of DEFERRED files skipped; --all analyses them)"
 analyse "include/ and src/" "$build" "${tus[@]}"
