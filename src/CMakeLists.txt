@@ -64,6 +64,7 @@ if(SQLite3_FOUND)
     sweep/engine.cpp
     sweep/sampler.cpp
     sweep/spec.cpp
+    sweep/spec_problems.cpp
     sweep/sweep_command.cpp)
   target_link_libraries(daectl_sweep PUBLIC daectl_scenario Threads::Threads
                                      PRIVATE tomlplusplus::tomlplusplus SQLite::SQLite3 daectl_warnings)

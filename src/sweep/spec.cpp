@@ -1,5 +1,6 @@
 // src/sweep/spec.hpp
 #include "sweep/spec.hpp"
+#include "sweep/spec_problems.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,69 +15,7 @@ namespace {
 
 using scenario::ScenarioError;
 
-std::string where_of(const std::string& source, const toml::source_region& r) {
-  return source + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column);
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diag = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-/// "; did you mean 'x'?" for the nearest of `valid` within 3 edits, then the list of valid names.
-std::string suggest(const std::string& got, const std::vector<std::string>& valid) {
-  std::string best;
-  std::size_t best_d = 4;
-  std::string all;
-  for (const std::string& v : valid) {
-    const std::size_t d = edit_distance(got, v);
-    if (d < best_d) best_d = d, best = v;
-    all += (all.empty() ? "" : ", ") + v;
-  }
-  return (best.empty() ? "" : "; did you mean '" + best + "'?") + " (allowed: " + all + ")";
-}
-
-std::string describe(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "string \"" + n.as_string()->get() + "\"";
-    case toml::node_type::integer: return "integer " + std::to_string(n.as_integer()->get());
-    case toml::node_type::floating_point: return "real " + format_param(n.as_floating_point()->get());
-    case toml::node_type::boolean: return n.as_boolean()->get() ? "true" : "false";
-    default: return "a date/time";
-  }
-}
-
-/// Problems in file order.
-class Problems {
- public:
-  void add(const toml::source_region& r, const std::string& source, const std::string& message) {
-    list_.push_back({r.begin.line, where_of(source, r) + ": " + message});
-  }
-  void add_at(unsigned line, const std::string& message) { list_.push_back({line, message}); }
-  [[nodiscard]] bool empty() const { return list_.empty(); }
-  void throw_if_any() {
-    if (list_.empty()) return;
-    std::stable_sort(list_.begin(), list_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-    std::vector<std::string> out;
-    for (auto& p : list_) out.push_back(std::move(p.second));
-    throw ScenarioError(std::move(out));
-  }
-
- private:
-  std::vector<std::pair<unsigned, std::string>> list_;
-};
+using Problems = SpecProblems;
 
 }  // namespace
 
