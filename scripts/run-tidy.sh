@@ -28,7 +28,6 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 
 DEFERRED=(
-  include/daectl/approximation/
   include/daectl/sim/ida_stepper.hpp
   src/main.cpp
   src/sweep/
