@@ -327,22 +327,11 @@ std::string SweepSpec::variant_resolved(std::uint64_t k) const {
 }
 
 SweepSpec load_spec(const std::filesystem::path& file, const std::vector<std::string>& sets) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ScenarioError({file.string() + ": cannot open the sweep spec for reading"});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_spec(text.str(), file.string(), sets);
+  return parse_spec(read_spec_file(file, "sweep spec"), file.string(), sets);
 }
 
 SweepSpec parse_spec(const std::string& text, const std::string& source, const std::vector<std::string>& sets) {
-  toml::table root;
-  try {
-    root = toml::parse(std::string_view(text), std::string_view(source));
-  } catch (const toml::parse_error& err) {
-    const auto& r = err.source();
-    throw ScenarioError({source + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column) +
-                         ": TOML syntax error: " + std::string(err.description())});
-  }
+  toml::table root = parse_toml(text, source);
   SweepSpec s;
   s.source = source;
   s.text = text;

@@ -2,6 +2,8 @@
 #include "sweep/spec_problems.hpp"
 
 #include <algorithm>
+#include <fstream>
+#include <sstream>
 
 #include "scenario/scenario.hpp"
 #include "sweep/sampler.hpp"
@@ -25,6 +27,22 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 }  // namespace
+
+std::string read_spec_file(const std::filesystem::path& file, const std::string& what) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw scenario::ScenarioError({file.string() + ": cannot open the " + what + " for reading"});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+toml::table parse_toml(const std::string& text, const std::string& source) {
+  try {
+    return toml::parse(std::string_view(text), std::string_view(source));
+  } catch (const toml::parse_error& err) {
+    throw scenario::ScenarioError({where_of(source, err.source()) + ": TOML syntax error: " + std::string(err.description())});
+  }
+}
 
 std::string where_of(const std::string& source, const toml::source_region& r) {
   return source + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column);

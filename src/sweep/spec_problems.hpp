@@ -4,12 +4,19 @@
 // allowed name, and every problem of the file collected and thrown together, in file order, as
 // one scenario::ScenarioError (docs/sweeps.md, "Errors").
 
+#include <filesystem>
 #include <string>
 #include <toml++/toml.h>
 #include <utility>
 #include <vector>
 
 namespace daectl::sweep {
+
+/// The whole text of a spec file; ScenarioError "<file>: cannot open the <what> for reading".
+std::string read_spec_file(const std::filesystem::path& file, const std::string& what);
+
+/// The TOML table of `text`; ScenarioError "<source>:<line>:<column>: TOML syntax error: …".
+toml::table parse_toml(const std::string& text, const std::string& source);
 
 /// "<source>:<line>:<column>" of the start of `r`.
 std::string where_of(const std::string& source, const toml::source_region& r);

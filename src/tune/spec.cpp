@@ -257,22 +257,11 @@ std::string TuneSpec::tuned_scenario(const std::vector<double>& values, const st
 }
 
 TuneSpec load_spec(const std::filesystem::path& file, const std::vector<std::string>& sets) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ScenarioError({file.string() + ": cannot open the tuning spec for reading"});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_spec(text.str(), file.string(), sets);
+  return parse_spec(sweep::read_spec_file(file, "tuning spec"), file.string(), sets);
 }
 
 TuneSpec parse_spec(const std::string& text, const std::string& source, const std::vector<std::string>& sets) {
-  toml::table root;
-  try {
-    root = toml::parse(std::string_view(text), std::string_view(source));
-  } catch (const toml::parse_error& err) {
-    const auto& r = err.source();
-    throw ScenarioError({source + ":" + std::to_string(r.begin.line) + ":" + std::to_string(r.begin.column) +
-                         ": TOML syntax error: " + std::string(err.description())});
-  }
+  toml::table root = sweep::parse_toml(text, source);
   const toml::node* tune_node = root.get("tune");
   if (tune_node == nullptr || !tune_node->is_table()) {
     throw ScenarioError({source + ": no [tune] table: a tuning spec is a sweep spec with a [tune] table (docs/tuning.md)"});
