@@ -182,6 +182,10 @@ void Session::run(const std::vector<std::uint64_t>& indices, const Record& recor
     MPI_Send(&k, 1, MPI_INT64_T, status.MPI_SOURCE, kTagWork, MPI_COMM_WORLD);
     if (k < 0) --active;
   }
+  // The workers remove their folders under DIR/tmp before they reach this barrier, so the
+  // caller's removal of DIR/tmp never races with theirs (a concurrent remove_all fails on the
+  // entry the other process deleted first and leaves the folder behind).
+  MPI_Barrier(MPI_COMM_WORLD);
 }
 
 int Session::serve() {
@@ -238,6 +242,7 @@ int Session::serve() {
   }
   std::error_code ec;
   fs::remove_all(tmp, ec);
+  MPI_Barrier(MPI_COMM_WORLD);  // rank 0 removes DIR/tmp after this (Session::run)
   return 0;
 }
 

@@ -38,7 +38,8 @@ class Session {
 
   /// Rank 0, after start: runs `indices` on ranks 1..size-1 (one variant at a time each, handed
   /// out as they ask) and records each result on this thread, as run_variants does; returns when
-  /// every index is done, or, once `stop` is set, when every worker has reported its last variant.
+  /// every index is done, or, once `stop` is set, when every worker has reported its last variant;
+  /// in either case only after every worker has removed its folder under DIR/tmp (a barrier).
   /// An exception of `record` aborts the job (MPI_Abort): the database keeps what was committed.
   void run(const std::vector<std::uint64_t>& indices, const Record& record, StopFlag& stop, const Tick& tick);
 
