@@ -120,12 +120,26 @@ std::string join_lines(const std::vector<std::string>& lines, std::size_t count)
   return s;
 }
 
-/// The load error message for `text`, or "" if it loads.
+/// A stream that cannot seek (a pipe, a socket): tellg reports -1.
+class UnseekableBuffer : public std::streambuf {
+ public:
+  explicit UnseekableBuffer(std::string text) : text_(std::move(text)) {
+    setg(text_.data(), text_.data(), text_.data() + text_.size());
+  }
+
+ private:
+  std::string text_;
+};
+
+/// The load error message for `text`, or "" if it loads; read through a stream that cannot
+/// seek with `seekable` false.
 template <class Net = Small>
-std::string load_error(const std::string& text) {
+std::string load_error(const std::string& text, bool seekable = true) {
   std::istringstream is(text);
+  UnseekableBuffer pipe(text);
+  std::istream unseekable(&pipe);
   try {
-    (void)Net::load(is, "x.txt");
+    (void)Net::load(seekable ? static_cast<std::istream&>(is) : unseekable, "x.txt");
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -769,6 +783,18 @@ TEST(RbfFile, CorruptInputCostsNeitherMemoryNorAFloodedMessage) {
   const std::string tiny = good[0] + "\nsizes 2 1 10000000\n";
   const std::string m3 = load_error<SmallDyn>(tiny);
   EXPECT_TRUE(rejected_at(m3, 2, "declares 10000000 centres but has only 0 bytes left")) << m3;
+  // The same with the sizes line last and without a newline (a fuzzer finding: the stream's
+  // end-of-file state made it look unseekable, and 30 bytes cost 665 MB).
+  const std::string m4 = load_error<SmallDyn>(good[0] + "\nsizes 2 1 10000000");
+  EXPECT_TRUE(rejected_at(m4, 2, "declares 10000000 centres but has only 0 bytes left")) << m4;
+  // A stream that cannot seek has no size to check: nothing is allocated for the declared
+  // count until a line holds that many numbers, so the file fails at its short widths line.
+  std::vector<std::string> claimed = good;
+  claimed[1] = "sizes 2 1 10000000";
+  const std::string m5 = load_error<SmallDyn>(join_lines(claimed, claimed.size()), false);
+  EXPECT_TRUE(rejected_at(m5, 7, "expected 10000000 widths, found 3")) << m5;
+  // Through such a stream a valid file loads as from a seekable one.
+  EXPECT_EQ(load_error<SmallDyn>(join_lines(good, good.size()), false), "");
 }
 
 TEST(RbfFile, FileErrorsNameThePath) {

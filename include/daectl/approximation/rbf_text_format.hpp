@@ -117,6 +117,9 @@ struct RbfTextFormat {
 
   /// Bytes from the read position to the end of a seekable stream; −1 if it cannot tell.
   static long long remaining_bytes(std::istream& in) {
+    // At the end already (the sizes line was the last, without a newline): tellg would fail
+    // on the eof state and the stream would look unseekable.
+    if (in.eof()) return 0;
     const std::istream::pos_type here = in.tellg();
     if (here == std::istream::pos_type(-1)) {
       in.clear();
@@ -192,9 +195,10 @@ struct RbfTextFormat {
     // (%.17g of a double) plus the keyword; no line of this file may be longer.
     const auto widest = std::max<long long>({sizes[0], sizes[1], sizes[2]});
     rd.set_max_line_length(static_cast<std::size_t>(64 + 26 * widest));
-    // A dynamic network allocates what the file declares. A file of m centres holds at least
-    // 2m lines of a few bytes each: a count the rest of a seekable stream cannot hold is
-    // refused before anything is allocated.
+    // Nothing is allocated from the declared count alone: the widths are stored once their line
+    // holds m numbers, the centres and weights grow with the records read. A file of m centres
+    // holds at least 2m lines of a few bytes each: a count the rest of a seekable stream cannot
+    // hold is refused at once.
     if constexpr (Network::kNumCentres == Eigen::Dynamic) {
       if (const long long left = remaining_bytes(in); left >= 0) {
         const long long least = 8 * sizes[2];
@@ -204,7 +208,8 @@ struct RbfTextFormat {
         }
       }
     }
-    RbfParameters<Network> p(m);
+    constexpr bool kDynamic = Network::kNumCentres == Eigen::Dynamic;
+    RbfParameters<Network> p(kDynamic ? 0 : m);
     rd.record("input_min", -1, Network::kNumInputs, "input minima", p.input_scaling.min.data());
     rd.record("input_max", -1, Network::kNumInputs, "input maxima", p.input_scaling.max.data());
     for (int k = 0; k < Network::kNumInputs; ++k) {
@@ -222,7 +227,9 @@ struct RbfTextFormat {
                 exact_text(p.output_scaling.min(k)) + ")");
       }
     }
-    rd.record("widths", -1, m, "widths", p.widths.data());
+    rd.expect_record("widths", -1, m, "widths");
+    if constexpr (kDynamic) p.widths.resize(m);
+    rd.record_values(m, "widths", p.widths.data());
     for (Eigen::Index j = 0; j < m; ++j) {
       if (!(p.widths(j) > 0.0)) {
         rd.fail("width " + std::to_string(j) + " must be positive, found " + exact_text(p.widths(j)));
@@ -231,18 +238,23 @@ struct RbfTextFormat {
         rd.fail("width " + std::to_string(j) + " must be at least 1e-150, found " + exact_text(p.widths(j)));
       }
     }
-    typename Network::InputVector c;
+    // Row-major as read; copied into the parameter block once the last record is in.
+    std::vector<double> centre_rows;
+    std::vector<double> weight_rows;
+    double c[Network::kNumInputs];
     for (Eigen::Index j = 0; j < m; ++j) {
-      rd.record("centre", j, Network::kNumInputs, "centre coordinates", c.data());
-      p.centres.row(j) = c.transpose();
+      rd.record("centre", j, Network::kNumInputs, "centre coordinates", c);
+      centre_rows.insert(centre_rows.end(), c, c + Network::kNumInputs);
     }
-    typename Network::OutputVector w;
-    for (Eigen::Index j = 0; j < m; ++j) {
-      rd.record("weight", j, Network::kNumOutputs, "weights", w.data());
-      p.weights.row(j) = w.transpose();
+    double w[Network::kNumOutputs];
+    for (Eigen::Index j = 0; j <= m; ++j) {
+      if (j < m) {
+        rd.record("weight", j, Network::kNumOutputs, "weights", w);
+      } else {
+        rd.record("bias", -1, Network::kNumOutputs, "bias weights", w);
+      }
+      weight_rows.insert(weight_rows.end(), w, w + Network::kNumOutputs);
     }
-    rd.record("bias", -1, Network::kNumOutputs, "bias weights", w.data());
-    p.weights.row(m) = w.transpose();
     {
       const std::vector<std::string_view>& tok = rd.next("'end'");
       if (tok.size() != 1 || tok[0] != "end") {
@@ -253,6 +265,18 @@ struct RbfTextFormat {
       }
     }
     rd.expect_eof();
+    if constexpr (kDynamic) {
+      p.centres.resize(m, Network::kNumInputs);
+      p.weights.resize(m + 1, Network::kNumOutputs);
+    }
+    std::size_t next = 0;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      for (Eigen::Index k = 0; k < Network::kNumInputs; ++k) p.centres(j, k) = centre_rows[next++];
+    }
+    next = 0;
+    for (Eigen::Index j = 0; j <= m; ++j) {
+      for (Eigen::Index k = 0; k < Network::kNumOutputs; ++k) p.weights(j, k) = weight_rows[next++];
+    }
     return p.network();
   }
 

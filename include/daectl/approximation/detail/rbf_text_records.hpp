@@ -97,6 +97,13 @@ class RbfTextReader {
   /// With `index` ≥ 0 the line is `keyword index v_0 …`.
   void record(std::string_view keyword, long long index, Eigen::Index count, const std::string& what,
               double* out) {
+    expect_record(keyword, index, count, what);
+    record_values(count, what, out);
+  }
+
+  /// The first half of `record`: reads the next line and checks its keyword, index and number
+  /// of values, so that storage for them can be made only once the line holds them.
+  void expect_record(std::string_view keyword, long long index, Eigen::Index count, const std::string& what) {
     const std::string head = index >= 0 ? std::string(keyword) + " " + std::to_string(index) : std::string(keyword);
     const std::vector<std::string_view>& tok = next("'" + head + "' with " + std::to_string(count) + " " + what);
     if (tok[0] != keyword) {
@@ -118,8 +125,13 @@ class RbfTextReader {
     if (found != static_cast<std::size_t>(count)) {
       fail("expected " + std::to_string(count) + " " + what + ", found " + std::to_string(found));
     }
+    first_value_ = first;
+  }
+
+  /// The second half of `record`: the `count` values of the line `expect_record` accepted.
+  void record_values(Eigen::Index count, const std::string& what, double* out) const {
     for (Eigen::Index k = 0; k < count; ++k) {
-      const std::string_view t = tok[first + static_cast<std::size_t>(k)];
+      const std::string_view t = tokens_[first_value_ + static_cast<std::size_t>(k)];
       double v = 0.0;
       const std::from_chars_result r = std::from_chars(t.data(), t.data() + t.size(), v);
       if (r.ec != std::errc{} || r.ptr != t.data() + t.size()) {
@@ -170,6 +182,7 @@ class RbfTextReader {
   std::string name_;
   std::string line_;
   std::vector<std::string_view> tokens_;
+  std::size_t first_value_ = 0;  ///< index in tokens_ of the record's first value (expect_record)
   int line_no_ = 0;
   std::size_t max_line_length_ = kHeaderLineLength;
 };
