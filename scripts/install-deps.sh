@@ -5,6 +5,8 @@
 #                                    SQLite and OpenMPI: daectl sweep; NLopt: daectl tune)
 #   scripts/install-deps.sh --plot   also python3, python3-matplotlib, python3-numpy
 #   scripts/install-deps.sh --docs   also doxygen (the API reference, target `docs`)
+#   scripts/install-deps.sh --sanitize  also clang-14, its sanitizer runtimes and llvm-14 (the
+#                                    symbolizer): scripts/run-sanitizers.sh; .ci/run uses it
 #   scripts/install-deps.sh --fuzz   also clang-14 and its sanitizer and libFuzzer runtimes
 #                                    (scripts/run-fuzz.sh; .ci/run uses it)
 #   scripts/install-deps.sh --tidy   also clang-14 and clang-tidy-14 (scripts/run-tidy.sh; .ci/run uses it)
@@ -13,17 +15,19 @@
 set -euo pipefail
 
 usage() {
-  echo "usage: $0 [--plot] [--docs] [--fuzz] [--tidy]" >&2
+  echo "usage: $0 [--plot] [--docs] [--sanitize] [--fuzz] [--tidy]" >&2
 }
 
 want_plot=0
 want_docs=0
+want_sanitize=0
 want_fuzz=0
 want_tidy=0
 for arg in "$@"; do
   case "$arg" in
     --plot) want_plot=1 ;;
     --docs) want_docs=1 ;;
+    --sanitize) want_sanitize=1 ;;
     --fuzz) want_fuzz=1 ;;
     --tidy) want_tidy=1 ;;
     -h|--help) usage; exit 0 ;;
@@ -42,6 +46,9 @@ if [[ $want_plot -eq 1 ]]; then
 fi
 if [[ $want_docs -eq 1 ]]; then
   packages+=(doxygen)
+fi
+if [[ $want_sanitize -eq 1 ]]; then
+  packages+=(clang-14 libclang-rt-14-dev llvm-14)
 fi
 if [[ $want_fuzz -eq 1 ]]; then
   packages+=(clang-14 libclang-rt-14-dev)

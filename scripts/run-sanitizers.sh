@@ -15,6 +15,10 @@
 #                                        flags and options as the build above and succeeds only if
 #                                        ASan reports its out-of-bounds read, UBSan its signed
 #                                        overflow (stopping there), and the in-bounds copy passes
+# Compiler: clang-14 (Debian packages clang-14 libclang-rt-14-dev llvm-14; scripts/install-deps.sh
+# --sanitize), with line tables only (-gline-tables-only: file and line in every report, the
+# symbolizer from llvm-14). Measured on a harness TU, ASan + UBSan -O1: g++ 12 with -g 291 s of
+# CPU time and 4.3 GB, clang-14 with line tables 54 s and 1.2 GB (docs/testing.md, "Sanitizers").
 # Environment: BUILD_DIR (default build-sanitize), JOBS (default $(nproc)).
 # Never built here: the benchmarks (speed, not memory safety), the header self-containment
 # check and the consumer projects (they compile, they do not run library code), the API docs.
@@ -26,11 +30,35 @@ build_dir=${BUILD_DIR:-build-sanitize}
 jobs=${JOBS:-$(nproc)}
 start=$SECONDS
 
-flags="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
+cxx=clang++-14
+symbolizer=/usr/lib/llvm-14/bin/llvm-symbolizer
+missing=()
+if ! command -v "$cxx" >/dev/null 2>&1; then
+  missing+=(clang-14 libclang-rt-14-dev)
+elif [ ! -f "$("$cxx" -print-resource-dir)/lib/linux/libclang_rt.asan-$(uname -m).a" ]; then
+  missing+=(libclang-rt-14-dev)
+fi
+[ -x "$symbolizer" ] || missing+=(llvm-14)
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "run-sanitizers: missing Debian packages: ${missing[*]}" >&2
+  echo "run-sanitizers: install them with: scripts/install-deps.sh --sanitize" >&2
+  exit 2
+fi
+
+flags="-O1 -gline-tables-only -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 # The same settings for the build and for the self-test's fixture.
-sanitize_args=(-DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined")
+sanitize_args=(-DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS="$flags"
+  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined")
+# A build folder configured with another compiler (g++ before) is configured afresh.
+for dir in "$build_dir" "$build_dir/sanitizer-self-test"; do
+  if [ -f "$dir/CMakeCache.txt" ] && ! grep -q "^CMAKE_CXX_COMPILER:[A-Z]*=.*$cxx\$" "$dir/CMakeCache.txt"; then
+    rm -f "$dir/CMakeCache.txt"
+    rm -rf "$dir/CMakeFiles"
+  fi
+done
 # detect_leaks: the programs must not leak; halt_on_error: the first report fails the test.
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1
+export ASAN_SYMBOLIZER_PATH=$symbolizer
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 if [ "${1:-}" = "--self-test" ]; then
