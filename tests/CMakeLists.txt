@@ -232,6 +232,12 @@ if(DAECTL_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/delta_compar
             -DOUT=${CMAKE_BINARY_DIR}/regression/pkm_network
             -P "${CMAKE_CURRENT_SOURCE_DIR}/regression/pkm_network_roundtrip.cmake")
   set_tests_properties(regression.pkm_compare_network_roundtrip PROPERTIES LABELS regression TIMEOUT 300)
+  # A full disk (ulimit -f) under --save-network keeps the old network file; under the CSV it
+  # stops the run naming time, file and reason (issue 15).
+  add_test(NAME example.pkm_compare.disk_full
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/regression/example_disk_full.sh" $<TARGET_FILE:pkm_compare>
+            ${CMAKE_BINARY_DIR}/regression/pkm_disk_full)
+  set_tests_properties(example.pkm_compare.disk_full PROPERTIES LABELS example TIMEOUT 120)
   # The metrics CSVs carry each run's name (`controller`, `variant`): compare_csv compares it as text.
   add_test(NAME regression.compare_csv_text_column
     COMMAND "${CMAKE_COMMAND}" -DCOMPARE=$<TARGET_FILE:daectl_compare_csv> -DOUT=${CMAKE_BINARY_DIR}/regression/compare_csv_text
