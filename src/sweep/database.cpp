@@ -47,9 +47,9 @@ class Statement {
   }
   [[nodiscard]] Cell cell(int i) const {
     switch (sqlite3_column_type(stmt_, i)) {
-      case SQLITE_INTEGER: return Cell(static_cast<std::int64_t>(sqlite3_column_int64(stmt_, i)));
-      case SQLITE_FLOAT: return Cell(sqlite3_column_double(stmt_, i));
-      case SQLITE_TEXT: return Cell(std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt_, i))));
+      case SQLITE_INTEGER: return {static_cast<std::int64_t>(sqlite3_column_int64(stmt_, i))};
+      case SQLITE_FLOAT: return {sqlite3_column_double(stmt_, i)};
+      case SQLITE_TEXT: return {std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt_, i)))};
       default: return Cell{};
     }
   }
@@ -174,7 +174,7 @@ void Database::record(const VariantOutcome& r, const std::vector<ParamValue>& pa
     std::vector<const analysis::Metric*> metrics;
     if (r.status == VariantStatus::kOk) {
       for (const analysis::Metric& m : r.metrics) {
-        if (columns_.count(m.name) == 0) {
+        if (!columns_.contains(m.name)) {
           exec("ALTER TABLE variants ADD COLUMN " + quote_id(m.name) + (m.kind == analysis::MetricKind::kCount ? " INTEGER" : " REAL"));
           columns_.insert(m.name);
         }

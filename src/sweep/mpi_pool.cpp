@@ -107,7 +107,7 @@ VariantOutcome decode(const std::string& bytes) {
   const auto n = in.get<std::uint64_t>();
   for (std::uint64_t i = 0; i < n; ++i) {
     const std::string name = in.text();
-    const double value = in.get<double>();
+    const auto value = in.get<double>();
     const auto kind = static_cast<analysis::MetricKind>(in.get<std::int32_t>());
     r.metrics.add(name, value, kind);
   }
@@ -145,7 +145,7 @@ void Session::refuse() {
   decided_ = true;
 }
 
-void Session::run(const std::vector<std::uint64_t>& indices, const Record& record, StopFlag& stop, const Tick& tick) {
+void Session::run(const std::vector<std::uint64_t>& indices, const Record& record, StopFlag& stop, const Tick& tick) const {
   int active = size_ - 1;
   std::size_t next = 0;
   std::string buffer;
@@ -188,7 +188,7 @@ void Session::run(const std::vector<std::uint64_t>& indices, const Record& recor
   MPI_Barrier(MPI_COMM_WORLD);
 }
 
-int Session::serve() {
+int Session::serve() const {
   int go = 0;
   MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
   if (go == 0) return 0;

@@ -41,14 +41,15 @@ class Session {
   /// every index is done, or, once `stop` is set, when every worker has reported its last variant;
   /// in either case only after every worker has removed its folder under DIR/tmp (a barrier).
   /// An exception of `record` aborts the job (MPI_Abort): the database keeps what was committed.
-  void run(const std::vector<std::uint64_t>& indices, const Record& record, StopFlag& stop, const Tick& tick);
+  /// (const, as serve: the messages change the job's state in MPI, not this object's members.)
+  void run(const std::vector<std::uint64_t>& indices, const Record& record, StopFlag& stop, const Tick& tick) const;
 
   /// Ranks 1..size-1: receive the spec, then evaluate the variants rank 0 hands out until it says
   /// stop. Each variant runs in a folder of its own under DIR/tmp/rank_<r>/ (which rank 0
   /// removes when a sweep starts, so a killed job leaves nothing behind after its resume), or,
   /// where DIR cannot be written (another machine without the shared folder), under the machine's
   /// temporary directory. Returns the process's exit status.
-  int serve();
+  int serve() const;
 
  private:
   int rank_ = 0;

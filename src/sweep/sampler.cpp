@@ -32,8 +32,11 @@ std::string format_param(const ParamValue& v) {
 }
 
 double as_double(const ParamValue& v) noexcept {
+  // get_if, not get: get throws bad_variant_access on a valueless variant, which would end a
+  // noexcept function in std::terminate; a variant of an integer and a double is never
+  // valueless (neither can throw while it is made), so one of the two pointers is set.
   if (const auto* i = std::get_if<std::int64_t>(&v)) return static_cast<double>(*i);
-  return std::get<double>(v);
+  return *std::get_if<double>(&v);
 }
 
 double normal_mass(double mean, double std, double low, double high) noexcept {

@@ -502,7 +502,7 @@ SweepSpec parse_spec(const std::string& text, const std::string& source, const s
         blame(err, arg, where_of(source, r), e.label + "." + f, r.begin.line, problems);
       }
     }
-    if (d.integer && d.kind != DistributionKind::kGrid && e.field_integer.count("low") && e.field_integer.count("high")) {
+    if (d.integer && d.kind != DistributionKind::kGrid && e.field_integer.contains("low") && e.field_integer.contains("high")) {
       // The bounds were checked as integers by the loader (an integer key refuses 1.5).
       d.int_low = e.field_integer["low"];
       d.int_high = e.field_integer["high"];

@@ -35,7 +35,7 @@ namespace daectl::sweep {
 double quantile(const std::vector<double>& sorted, double p) {
   if (sorted.empty()) return std::nan("");
   const double pos = p * static_cast<double>(sorted.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = std::min(lo + 1, sorted.size() - 1);
   return sorted[lo] + (pos - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
@@ -213,6 +213,7 @@ void print_summary(const SweepSpec& spec, const Table& t, std::ostream& os) {
     for (const std::string& m : metrics) {
       const std::vector<std::size_t> order = ranked(t, m);
       std::vector<double> v;
+      v.reserve(order.size());
       for (const std::size_t r : order) v.push_back(cell_value(t.rows[r][t.column(m)]));
       std::sort(v.begin(), v.end());
       const std::string worst =
@@ -380,7 +381,7 @@ int sweep_main(const SweepOptions& o, mpi::Session* session) {
     const std::set<std::uint64_t> recorded = db.recorded();
     std::vector<std::uint64_t> todo;
     for (std::uint64_t k = 0; k < spec.variants; ++k) {
-      if (recorded.count(k) == 0) todo.push_back(k);
+      if (!recorded.contains(k)) todo.push_back(k);
     }
     // Each variant runs in its own folder under DIR/tmp, removed when it ends; a killed sweep's
     // leftovers are removed here (the lock says no other sweep uses them).
