@@ -125,7 +125,10 @@ int run_command(const std::string& file, const std::vector<std::string>& sets, s
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// A function-try-block: what the commands do not catch themselves (std::bad_alloc, an error of
+// the command-line setup) is reported as a run-time failure, exit status 1, instead of ending
+// the program in std::terminate.
+int main(int argc, char** argv) try {
   CLI::App app{"daectl " DAECTL_VERSION_STRING ": runs scenario files (docs/scenarios.md)", "daectl"};
   app.set_version_flag("--version", DAECTL_VERSION_STRING);
   app.require_subcommand(1);
@@ -215,4 +218,7 @@ int main(int argc, char** argv) {
   }
   daectl::scenario::list(std::cout, markdown);
   return 0;
+} catch (const std::exception& e) {
+  std::cerr << "daectl: error: " << e.what() << "\n";
+  return 1;
 }

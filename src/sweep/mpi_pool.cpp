@@ -188,7 +188,10 @@ void Session::run(const std::vector<std::uint64_t>& indices, const Record& recor
   MPI_Barrier(MPI_COMM_WORLD);
 }
 
-int Session::serve() const {
+namespace {
+
+/// Session::serve, which see; `rank` is this process's.
+int serve_variants(int rank) {
   int go = 0;
   MPI_Bcast(&go, 1, MPI_INT, 0, MPI_COMM_WORLD);
   if (go == 0) return 0;
@@ -203,11 +206,11 @@ int Session::serve() const {
   try {
     spec = parse_spec(text, source, sets);  // rank 0 checked the same text: this does not fail
   } catch (const std::exception& e) {
-    std::cerr << "daectl: error: rank " << rank_ << ": " << e.what() << "\n";
+    std::cerr << "daectl: error: rank " << rank << ": " << e.what() << "\n";
     MPI_Abort(MPI_COMM_WORLD, 1);
   }
   namespace fs = std::filesystem;
-  fs::path tmp = fs::path(out_dir) / "tmp" / ("rank_" + std::to_string(rank_));
+  fs::path tmp = fs::path(out_dir) / "tmp" / ("rank_" + std::to_string(rank));
   std::error_code made;
   fs::create_directories(tmp, made);
   if (made) tmp = fs::temp_directory_path() / ("daectl-sweep-" + std::to_string(::getpid()));
@@ -244,6 +247,20 @@ int Session::serve() const {
   fs::remove_all(tmp, ec);
   MPI_Barrier(MPI_COMM_WORLD);  // rank 0 removes DIR/tmp after this (Session::run)
   return 0;
+}
+
+}  // namespace
+
+int Session::serve() const {
+  // An exception must end the job here (MPI_Abort kills every rank), not reach ~Session's
+  // MPI_Finalize, which would wait for rank 0 while rank 0 waits for this rank's next message.
+  try {
+    return serve_variants(rank_);
+  } catch (const std::exception& e) {
+    std::cerr << "daectl: error: rank " << rank_ << ": " << e.what() << "\n";
+    MPI_Abort(MPI_COMM_WORLD, 1);
+    return 1;
+  }
 }
 
 }  // namespace daectl::sweep::mpi
