@@ -385,7 +385,7 @@ class IdaStepper {
   static constexpr bool kHistoryShiftSupported = kIdaHistoryShiftSupported;
   int shift_history(const StateVector& c0, const StateVector& c1, const StateVector& c2, const StateVector& c3) noexcept {
 #if DAECTL_IDA_HISTORY_SHIFT
-    IDAMem ida = static_cast<IDAMem>(impl_->mem.get());
+    auto* ida = static_cast<IDAMem>(impl_->mem.get());
     if (ida == nullptr || ida->ida_nst == 0) return -1;
     const int order = std::min(ida->ida_kk, 3);  // a cubic has no divided differences beyond the third
     // Nodes τ_0 = 0, τ_i = −ψ_i; divided-difference table of δ, built column by column.
@@ -531,7 +531,7 @@ class IdaStepper {
         return -1;
       }
     }
-    static void error_handler(int, const char* module, const char* function, char* msg, void* user_data) {
+    static void error_handler(int, const char* module, const char* function, char* msg, void* user_data) {  // NOLINT(readability-non-const-parameter): SUNDIALS 6.4's IDAErrHandlerFn passes msg as char*; a const char* would not convert to it
       try {
         Impl* self = static_cast<Impl*>(user_data);
         self->last_ida_message = std::string(module ? module : "") + "/" + (function ? function : "") + ": " + (msg ? msg : "");
