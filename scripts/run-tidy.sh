@@ -3,7 +3,6 @@
 # .clang-tidy on the library's headers and the program's sources. Zero findings is the bar.
 #
 #   scripts/run-tidy.sh               analyse include/ and src/ (build-tidy/, configured only)
-#   scripts/run-tidy.sh --all         also the translation units of the DEFERRED files (below)
 #   scripts/run-tidy.sh --self-test   prove that it fails: tests/tidy/finding.cpp (a known
 #                                     finding) must be reported and fail, tests/tidy/clean.cpp
 #                                     (the same code fixed) must pass
@@ -16,35 +15,20 @@
 # including the SUNDIALS part). Findings in headers count through HeaderFilterRegex
 # (include/daectl and src/), each reported once however many TUs include it.
 #
-# DEFERRED: files whose owners fix their findings themselves (being edited in parallel when the
-# check was introduced). Their own translation units (src/main.cpp, src/sweep/*.cpp,
-# src/tune/*.cpp) are analysed only with --all, which halves the run: the headers they include are
-# covered by the other TUs. Their findings are printed under "deferred" and do not fail the run;
-# remove an entry once its file is clean.
-#
 # Exit status: 0 no finding; 1 findings (or a TU that does not compile); 2 usage or setup.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$PWD
 
-DEFERRED=(
-  include/daectl/sim/ida_stepper.hpp
-  src/main.cpp
-  src/sweep/
-  src/tune/
-)
-
 tidy=${CLANG_TIDY:-clang-tidy-14}
 build=${BUILD_DIR:-$root/build-tidy}
 jobs=${JOBS:-$(nproc 2>/dev/null || echo 2)}
 
-usage() { echo "usage: $0 [--self-test | --all]" >&2; }
+usage() { echo "usage: $0 [--self-test]" >&2; }
 mode=run
-all=0
 case "${1:-}" in
   "") ;;
   --self-test) mode=self-test ;;
-  --all) all=1 ;;
   -h|--help) usage; exit 0 ;;
   *) echo "run-tidy: unknown argument '$1'" >&2; usage; exit 2 ;;
 esac
@@ -55,7 +39,7 @@ if ! command -v "$tidy" >/dev/null 2>&1; then
 fi
 
 # analyse LABEL DATABASE_DIR TU... : runs clang-tidy on each TU (JOBS at a time), prints every
-# distinct finding once, those in DEFERRED files apart; returns 1 on a counted finding or error.
+# distinct finding once; returns 1 on a finding or error.
 analyse() {
   local label=$1 db=$2
   shift 2
@@ -71,29 +55,12 @@ analyse() {
   findings=$(cat "$logs"/*.log 2>/dev/null |
     grep -E '^/[^:]+:[0-9]+:[0-9]+: (warning|error): |^Error while processing|^Skipping .*[Cc]ompile command' |
     sed "s|^$root/||" | sort -u || true)
-  local counted="" deferred=""
-  while IFS= read -r line; do
-    [ -n "$line" ] || continue
-    local is_deferred=0
-    for d in "${DEFERRED[@]}"; do
-      case "$line" in "$d"*) is_deferred=1 ;; esac
-    done
-    if [ "$is_deferred" -eq 1 ] && [ "$label" = "include/ and src/" ]; then
-      deferred+="$line"$'\n'
-    else
-      counted+="$line"$'\n'
-    fi
-  done <<<"$findings"
   local elapsed=$((SECONDS - start))
-  if [ -n "$deferred" ]; then
-    echo "run-tidy: deferred (files owned elsewhere, not counted; DEFERRED in scripts/run-tidy.sh):"
-    printf '%s' "$deferred" | sed 's/^/  /'
-  fi
-  if [ -n "$counted" ]; then
-    echo "run-tidy: $label: $(printf '%s' "$counted" | grep -c .) finding(s) in $# translation units (${elapsed} s):"
-    printf '%s' "$counted" | sed 's/^/  /'
+  if [ -n "$findings" ]; then
+    echo "run-tidy: $label: $(printf '%s\n' "$findings" | grep -c .) finding(s) in $# translation units (${elapsed} s):"
+    printf '%s\n' "$findings" | sed 's/^/  /'
     echo "run-tidy: by check:"
-    printf '%s' "$counted" | grep -oE '\[[^]]+\]$' | sort | uniq -c | sort -rn | sed 's/^/  /'
+    printf '%s\n' "$findings" | grep -oE '\[[^]]+\]$' | sort | uniq -c | sort -rn | sed 's/^/  /'
     rm -rf "$logs"
     return 1
   fi
@@ -146,25 +113,11 @@ if ! cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_EXPORT_COMPIL
 fi
 rm -f "$build.configure.log"
 
-mapfile -t sources < <(grep -oE '"file": *"[^"]*"' "$build/compile_commands.json" | sed -E 's/"file": *"([^"]*)"/\1/' |
+mapfile -t tus < <(grep -oE '"file": *"[^"]*"' "$build/compile_commands.json" | sed -E 's/"file": *"([^"]*)"/\1/' |
   grep -E "^$root/src/.*\.cpp$" | sort -u)
-tus=()
-skipped=0
-for tu in "${sources[@]}"; do
-  rel=${tu#"$root"/}
-  deferred_tu=0
-  for d in "${DEFERRED[@]}"; do
-    case "$rel" in "$d"*) deferred_tu=1 ;; esac
-  done
-  if [ "$deferred_tu" -eq 1 ] && [ "$all" -eq 0 ]; then
-    skipped=$((skipped + 1))
-  else
-    tus+=("$tu")
-  fi
-done
 tus+=("$build/tests/header_check/daectl_daectl_hpp.cpp" "$build/tests/header_check/daectl_sim_hpp.cpp")
 for tu in "${tus[@]}"; do
   [ -f "$tu" ] || { echo "run-tidy: $tu is missing (tests/CMakeLists.txt's header check?)" >&2; exit 2; }
 done
-echo "run-tidy: $tidy on ${#tus[@]} translation units, $jobs at a time ($skipped of DEFERRED files skipped; --all analyses them)"
+echo "run-tidy: $tidy on ${#tus[@]} translation units, $jobs at a time"
 analyse "include/ and src/" "$build" "${tus[@]}"
