@@ -11,7 +11,8 @@
 #
 # Exit status: 0 nothing found; 1 a finding (target and input named; reproduce with the printed
 # command); 2 usage, missing packages or a build failure.
-# Environment: BUILD_DIR (default build-fuzz), JOBS (default 2), FINDINGS_DIR (default
+# Environment: BUILD_DIR (default build-fuzz), JOBS (default 2: build jobs, and with 2 or more the
+# targets run side by side, one core each), FINDINGS_DIR (default
 # $BUILD_DIR/findings/<date-time>), RSS_LIMIT_MB (default 2048), MALLOC_LIMIT_MB (default 512: a
 # single allocation above it is a finding), TIMEOUT_S (default 10: an input that takes longer is
 # a finding).
@@ -123,6 +124,7 @@ run_target() {
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2 || true)
   corpus_after=$(find "$work/corpus" -type f | wc -l)
   last_stats="$target: ${runs:-?} executions in ${took} s, coverage ${cov:-?} edges (${ft:-?} features), corpus $seeds -> $corpus_after inputs"
+  echo "$last_stats" >"$findings/.$target.stats"
   mapfile -t last_findings < <(find "$findings/$target" -type f | sort)
   rm -rf "$work"
   if [ "$status" -ne 0 ] || [ ${#last_findings[@]} -gt 0 ]; then
@@ -187,6 +189,11 @@ findings=$(cd "$findings" && pwd)
 before=$(corpus_digest)
 found=()
 summary=()
+# The targets run side by side when JOBS allows (one core each; each is a single process), so
+# the stage costs SECONDS once, not once per target.
+run_one() { run_target "$1" "$seconds" "$2" "$findings" "$3" >"$findings/.$1.stdout" 2>"$findings/.$1.stderr"; }
+pids=()
+corpora=()
 for t in "${targets[@]}"; do
   corpus="tests/fuzz/corpus/$t"
   label=$corpus
@@ -198,13 +205,33 @@ for t in "${targets[@]}"; do
     cp scenarios/*.toml "$corpus/"
     cp -f tests/fuzz/corpus/fuzz_scenario/* "$corpus/"  # the copies of the shipped ones are the same files
   fi
-  if ! run_target "$t" "$seconds" "$corpus" "$findings" "$label"; then
+  corpora+=("$corpus")
+  if [ "$jobs" -ge 2 ]; then
+    run_one "$t" "$corpus" "$label" &
+    pids+=($!)
+  else
+    status=0
+    run_one "$t" "$corpus" "$label" || status=$?
+    pids+=("status:$status")
+  fi
+done
+for i in "${!targets[@]}"; do
+  t=${targets[$i]}
+  status=0
+  case "${pids[$i]}" in
+    status:*) status=${pids[$i]#status:} ;;
+    *) wait "${pids[$i]}" || status=$? ;;
+  esac
+  cat "$findings/.$t.stdout"
+  cat "$findings/.$t.stderr" >&2
+  if [ "$status" -ne 0 ]; then
     found+=("$t")
   else
     rmdir "$findings/$t" 2>/dev/null || true
   fi
-  summary+=("$last_stats")
-  [ "$corpus" = "tests/fuzz/corpus/$t" ] || rm -rf "$corpus"
+  summary+=("$(cat "$findings/.$t.stats" 2>/dev/null || echo "$t: no statistics (see $findings/$t.log)")")
+  rm -f "$findings/.$t.stdout" "$findings/.$t.stderr" "$findings/.$t.stats"
+  [ "${corpora[$i]}" = "tests/fuzz/corpus/$t" ] || rm -rf "${corpora[$i]}"
 done
 [ "$(corpus_digest)" = "$before" ] || { echo "run-fuzz: tests/fuzz/corpus was modified during the run" >&2; exit 2; }
 elapsed=$((SECONDS - start))

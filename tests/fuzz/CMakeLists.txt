@@ -27,10 +27,11 @@ endif()
 
 option(DAECTL_FUZZ_SELF_TEST "Also build the deliberately broken fuzz fixture (scripts/run-fuzz.sh --self-test)" OFF)
 
-# -O1 -g and assertions on (Eigen's and the standard library's), whatever the build type; UBSan
-# aborts on its first report, so every finding is a crash libFuzzer records.
+# -O1 and assertions on (Eigen's and the standard library's), whatever the build type; UBSan
+# aborts on its first report, so every finding is a crash libFuzzer records. Line tables only:
+# reports name file and line as with -g, at less compile time and memory.
 set(_daectl_fuzz_compile -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer -O1 -g -UNDEBUG)
+    -fno-omit-frame-pointer -O1 -gline-tables-only -UNDEBUG)
 add_library(daectl_fuzz_instrumented INTERFACE)
 target_compile_options(daectl_fuzz_instrumented INTERFACE ${_daectl_fuzz_compile})
 target_link_options(daectl_fuzz_instrumented INTERFACE -fsanitize=address,undefined)
