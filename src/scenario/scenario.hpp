@@ -15,22 +15,12 @@
 #include "harness/arm_experiment.hpp"
 #include "harness/delta_experiment.hpp"
 #include "harness/pkm_experiment.hpp"
+#include "scenario/scenario_error.hpp"
 
 namespace daectl::scenario {
 
 /// One experiment of any registered model (one alternative per model).
 using Experiment = std::variant<harness::DeltaExperiment, harness::ArmExperiment, harness::PkmExperiment>;
-
-/// Bad input: every problem found, each as "<where>: <message>" (where = file:line:column or
-/// "--set <arg>"). `daectl` prints them and exits 2.
-class ScenarioError : public std::runtime_error {
- public:
-  explicit ScenarioError(std::vector<std::string> problems);
-  [[nodiscard]] const std::vector<std::string>& problems() const noexcept { return problems_; }
-
- private:
-  std::vector<std::string> problems_;
-};
 
 struct Scenario {
   std::string model;  ///< the registered model's name (plant.model)

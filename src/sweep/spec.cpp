@@ -1,5 +1,6 @@
 // src/sweep/spec.hpp
 #include "sweep/spec.hpp"
+#include "scenario/scenario.hpp"
 #include "sweep/spec_problems.hpp"
 
 #include <algorithm>

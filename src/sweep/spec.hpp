@@ -10,8 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "scenario/scenario.hpp"
+#include "scenario/scenario_error.hpp"
 #include "sweep/sampler.hpp"
+
+namespace daectl::scenario {
+struct Scenario;  // scenario/scenario.hpp: only spec.cpp and the callers of variant() need it
+}  // namespace daectl::scenario
 
 namespace daectl::sweep {
 

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "scenario/scenario.hpp"
+#include "scenario/scenario_error.hpp"
 #include "sweep/sampler.hpp"
 
 namespace daectl::sweep {

@@ -20,6 +20,7 @@
 
 #include "daectl/sim/closed_loop.hpp"
 #include "harness/stop_signal.hpp"
+#include "scenario/scenario.hpp"
 #include "sweep/database.hpp"
 #include "sweep/engine.hpp"
 #include "sweep/progress.hpp"

@@ -9,6 +9,7 @@
 #include <toml++/toml.h>
 
 #include "daectl/analysis/metric_set.hpp"
+#include "scenario/scenario.hpp"
 #include "sweep/sampler.hpp"
 #include "sweep/spec_problems.hpp"
 
