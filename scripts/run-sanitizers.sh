@@ -1,13 +1,11 @@
 #!/usr/bin/env bash
 # Builds tests and programs with AddressSanitizer and UndefinedBehaviorSanitizer (-O1, a
 # separate build folder; UBSan aborts on the first report) and runs them with ctest.
-#   scripts/run-sanitizers.sh            the parsers and programs: the daectl program (scenario
-#                                        loader, its fuzz test), the example programs, the unit
-#                                        tests (RBF file reader, CSV writer, models, laws)
-#   scripts/run-sanitizers.sh --ci       the programs only (what .ci/run runs): the daectl program
-#                                        and the example programs with their tests (scenario
-#                                        loader, sweeps, RBF network files, CSV output, signals),
-#                                        without the unit tests and the MPI sweeps
+#   scripts/run-sanitizers.sh [--ci]     what .ci/run runs: the unit tests (RBF file reader, CSV
+#                                        writer, models, laws, with Eigen's assertions on), the
+#                                        daectl program and the example programs with their tests
+#                                        (scenario loader, sweeps, RBF network files, CSV output,
+#                                        signals), without the sim tests and the MPI sweeps
 #   scripts/run-sanitizers.sh --all      everything ctest runs (the sim tests too; about 50 min
 #                                        on 2 cores)
 #   scripts/run-sanitizers.sh --self-test  proves the job can fail: builds the fixture of
@@ -96,10 +94,10 @@ if [ "${1:-}" = "--self-test" ]; then
 fi
 
 cmake -S . -B "$build_dir" "${sanitize_args[@]}" -DDAECTL_BUILD_BENCHMARKS=OFF >/dev/null
-mode=default
+mode=ci
 case "${1:-}" in
   --all) mode=all; shift ;;
-  --ci) mode=ci; shift ;;
+  --ci) shift ;;
 esac
 programs=(daectl_cli daectl_scenario_fuzz daectl_sweep_unit_test daectl_compare_csv
   delta_compare delta_backstepping delta_dsc_smc pkm_compare arm_force_position user_model)
@@ -109,13 +107,11 @@ case "$mode" in
     selection=(-E '^(header_self_containment|consumer|consumer_add_subdirectory|docs\.api_reference)$')
     ;;
   ci)
-    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}"
+    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}" daectl_unit_tests
     # Not the MPI sweeps: OpenMPI itself is not built with the sanitizers (its start-up
     # allocations would be LeakSanitizer's to judge); its use is checked by the Release tests.
-    selection=(-R '^(harness|example)\.' -E 'mpi')
-    ;;
-  default)
-    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}" daectl_unit_tests
+    # Not the sim tests: their time is in SUNDIALS, which is not instrumented, and their build
+    # does not fit CI's 30 minutes (docs/testing.md, "Sanitizers: why clang").
     selection=(-R '^(unit|harness|example)\.' -E 'mpi')
     ;;
 esac

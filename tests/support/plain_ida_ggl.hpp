@@ -104,7 +104,9 @@ int plain_ggl_residual(sunrealtype t, N_Vector y_vec, N_Vector yp_vec, N_Vector 
     } else {
       bias = model.bias_forces(q, v);
     }
-    daectl::Vector<double, n> rv = model.mass_matrix(q) * vdot + bias - model.input_matrix(q) * data.input;
+    daectl::Vector<double, n> rv = model.mass_matrix(q) * vdot + bias;
+    // No n×0 product for a passive model: Eigen offsets a null pointer there (UB, UBSan reports it).
+    if constexpr (Data::nu > 0) rv -= model.input_matrix(q) * data.input;
     if constexpr (m > 0) {
       const daectl::Vector<double, m> lambda = y.template segment<m>(2 * n);
       const daectl::Vector<double, m> mu = y.template segment<m>(2 * n + m);

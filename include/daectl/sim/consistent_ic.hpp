@@ -373,7 +373,9 @@ void consistent_state(const System& system, double t, const Vector<double, Syste
       throw ConsistencyError("consistent initial state at t = " + format_number(t) +
                              " s: controller reports " + std::string(to_string(control.status)));
     }
-    const Vector<double, n> f = input_map * control.u + d;
+    Vector<double, n> f = d;
+    // B u only with inputs: Eigen's n×0 by 0-vector product offsets a null pointer (UB).
+    if constexpr (System::nu > 0) f += input_map * control.u;
     AccelerationSolution<typename System::Model> sol = solve_accelerations(model, q, v, f, t);
     if (!sol.ok) {
       std::string culprit = detail::non_finite_kkt_member(model, q, v, t);

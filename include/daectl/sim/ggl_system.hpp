@@ -472,9 +472,10 @@ class GglSystem {
     const Vector<T, n> vdot = yp_full.template segment<n>(kV);
     const Matrix<T, n, n> mass = model.mass_matrix(q);
     const Vector<T, n> bias = daectl::bias_forces(model, q, v, t);
-    const Matrix<T, n, nu> input_map = model.input_matrix(q);
-    const Vector<T, n> generalized_input = input_map * u.template cast<T>();
-    Vector<T, n> rv = mass * vdot + bias - generalized_input - d.template cast<T>();
+    Vector<T, n> rv = mass * vdot + bias - d.template cast<T>();
+    // Without inputs (a passive model) B u is skipped: Eigen's product of an n×0 by a 0-vector
+    // offsets a null pointer (undefined behaviour that UBSan reports).
+    if constexpr (nu > 0) rv -= Matrix<T, n, nu>(model.input_matrix(q)) * u.template cast<T>();
     Vector<T, n> rq = qdot - v;
     if constexpr (m > 0) {
       const Vector<T, m> lambda = y_full.template segment<m>(kLambda);
@@ -588,7 +589,7 @@ class GglSystem {
       const ControlAndRate<nu, nc> plus = control_and_rate(t, yh);
       yh(j) = y(j);
       const Vector<double, nu> du = (plus.control.u - base.control.u) / h;
-      jac.col(j).template segment<n>(kV) -= input_map * du;
+      if constexpr (nu > 0) jac.col(j).template segment<n>(kV) -= input_map * du;  // no n×0 product (UB in Eigen)
       if constexpr (nc > 0) jac.col(j).template segment<nc>(kXc) -= (plus.state_rate - base.state_rate) / h;
     }
     if constexpr (nc > 0) jac.template block<nc, nc>(kXc, kXc).diagonal().array() += cj;
