@@ -96,8 +96,12 @@ Database::Database(const std::filesystem::path& path) : path_(path) {
     db_ = nullptr;
     throw DatabaseError("cannot open the database '" + path.string() + "': " + why);
   }
+  // A reader that opened the file first (sqlite3, a plot script, a test polling the row
+  // count) holds a shared lock for a moment; switching to WAL needs the file to itself, so wait
+  // for it (up to 10 s) instead of failing with "database is locked".
+  sqlite3_busy_timeout(db_, 10'000);
   // WAL with synchronous=NORMAL: a committed variant survives the process being killed (only a
-  // power loss may lose the last commits); readers (sqlite3, plot scripts) never block the sweep.
+  // power loss may lose the last commits); once in WAL, readers never block the sweep.
   exec("PRAGMA journal_mode=WAL");
   exec("PRAGMA synchronous=NORMAL");
 }

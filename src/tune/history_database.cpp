@@ -26,6 +26,8 @@ HistoryDatabase::HistoryDatabase(const std::filesystem::path& path) : path_(path
     db_ = nullptr;
     throw sweep::DatabaseError("cannot open the database '" + path.string() + "': " + why);
   }
+  // Wait for a reader's momentary lock instead of failing (sweep/database.cpp says why).
+  sqlite3_busy_timeout(db_, 10'000);
   exec("PRAGMA journal_mode=WAL");
   exec("PRAGMA synchronous=NORMAL");
 }
