@@ -17,21 +17,26 @@ cp "$out/net.rbf" "$out/net.rbf.good"
 size=$(stat -c %s "$out/net.rbf")
 [ "$size" -gt 32768 ] || fail "the network file has $size bytes: too small for the 16-KiB limit to cut it"
 
+# run_full WHAT ARGS...: the program under a 16-KiB file-size limit must exit 1, not be killed
+# by SIGXFSZ; its stderr goes to $out/stderr.
+run_full() {
+  local what=$1
+  shift
+  (ulimit -f 16 && exec "$exe" "$@") >/dev/null 2>"$out/stderr"
+  local rc=$?
+  [ "$rc" -ne $((128 + 25)) ] || fail "$what: killed by SIGXFSZ (exit $rc)"
+  [ "$rc" -eq 1 ] || fail "$what on a full disk: exit $rc, expected 1"
+}
+
 # 1. 16 KiB cannot hold the network's text: the save fails before the simulation starts.
-(ulimit -f 16 && exec "$exe" --duration 0.01 --out "$out/second" --save-network "$out/net.rbf") >/dev/null 2>"$out/stderr"
-rc=$?
-[ "$rc" -ne $((128 + 25)) ] || fail "killed by SIGXFSZ (exit $rc)"
-[ "$rc" -eq 1 ] || fail "--save-network on a full disk: exit $rc, expected 1"
+run_full --save-network --duration 0.01 --out "$out/second" --save-network "$out/net.rbf"
 grep -q "save_to_file: writing '[^']*net\.rbf\.partial' failed: File too large ('[^']*net\.rbf' is unchanged)" "$out/stderr" ||
   fail "the message does not name the file and the reason"
 cmp -s "$out/net.rbf" "$out/net.rbf.good" || fail "the existing network file was changed"
 [ ! -e "$out/net.rbf.partial" ] || fail "net.rbf.partial was left behind"
 
 # 2. The CSV: 1 s of the PKM circle is about 400 KiB.
-(ulimit -f 16 && exec "$exe" --duration 1 --network "$out/net.rbf" --out "$out/run") >/dev/null 2>"$out/stderr"
-rc=$?
-[ "$rc" -ne $((128 + 25)) ] || fail "killed by SIGXFSZ (exit $rc)"
-[ "$rc" -eq 1 ] || fail "CSV on a full disk: exit $rc, expected 1"
+run_full CSV --duration 1 --network "$out/net.rbf" --out "$out/run"
 grep -Eq "failed at t = [0-9.e-]+ s \(sample [0-9]+\): writing '[^']*\.csv\.partial' failed: File too large" "$out/stderr" ||
   fail "the message does not name the time, the file and the reason"
 grep -q "incomplete output left in .*\.csv\.partial" "$out/stderr" || fail "the partial CSV is not reported"
