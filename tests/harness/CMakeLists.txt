@@ -380,7 +380,9 @@ set_tests_properties(${_determinism_tests} harness.disk_full PROPERTIES LABELS h
 #   harness.tune_unit            the optimiser driver on analytic functions with known minima
 #                                (tune_optimiser_test.cpp, in daectl_sweep_unit_test): a log-scaled
 #                                gain's optimum to 0.1 %, the global stage leaving the start's basin,
-#                                a constrained optimum, failing regions, no feasible point, seeds
+#                                a constrained optimum, failing regions, no feasible point, seeds;
+#                                and on a simulated plant with a known optimum (tune_known_optimum_test.cpp):
+#                                the oscillator under PD, mean and worst of an LQ cost, the LQR gains found
 #   harness.tune_bad_input.*     a bad [tune] table: exit 2 naming file:line:column and the key, nothing written
 #   harness.tune_end_to_end      a small Delta tuning: tuned.toml runs with `daectl run`, and its worst-case
 #                                objective recomputed from those runs equals the recorded one and is
@@ -390,8 +392,10 @@ set_tests_properties(${_determinism_tests} harness.disk_full PROPERTIES LABELS h
 #   harness.tune_unknown_metric  a misspelt objective metric: exit 2 naming it and listing the metrics
 #   harness.tune_interrupt       SIGINT / SIGTERM mid-tuning: exit 130 / 143, the finished evaluations kept
 if(TARGET daectl_tune)
-  target_sources(daectl_sweep_unit_test PRIVATE tune_optimiser_test.cpp)
-  target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_tune)
+  target_sources(daectl_sweep_unit_test PRIVATE tune_optimiser_test.cpp tune_known_optimum_test.cpp)
+  target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_tune daectl::sim)
+  # The known-optimum case simulates tests/models/oscillator.hpp (included from the source root).
+  set_source_files_properties(tune_known_optimum_test.cpp PROPERTIES INCLUDE_DIRECTORIES "${PROJECT_SOURCE_DIR}")
   add_test(NAME harness.tune_unit COMMAND daectl_sweep_unit_test --gtest_filter=Tune*)
   set(_tune_tests harness.tune_unit)
   set(_tune_data "${CMAKE_CURRENT_SOURCE_DIR}/tune_data")
