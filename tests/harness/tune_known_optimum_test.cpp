@@ -295,10 +295,11 @@ void check(tn::Aggregate aggregate, const TuningOutcome& t) {
   testing::Test::RecordProperty("evaluations", testing::PrintToString(t.result.history.size()));
   std::printf("tune %s: H = [%.3f %.3f; %.3f %.3f], tolerances kp %.2e kd %.2e; kp %.6f (LQR %.6f, %+.2e), kd %.6f (LQR %.6f, "
               "%+.2e), J %.10g (J* %.10g, %+.2e; exact excess %.2e), default J %.6g (%.2f J*); %zu evaluations, %llu calls, "
-              "%ld runs\n",
+              "%ld runs; global %s, local %s\n",
               tn::name(aggregate), h(0, 0), h(0, 1), h(1, 0), h(1, 1), tol_kp, tol_kd, t.kp, opt.kp, t.kp / opt.kp - 1.0, t.kd,
               opt.kd, t.kd / opt.kd - 1.0, t.objective, optimum, t.objective / optimum - 1.0, excess, t.start_objective,
-              t.start_objective / optimum, t.result.history.size(), static_cast<unsigned long long>(t.result.calls), t.runs);
+              t.start_objective / optimum, t.result.history.size(), static_cast<unsigned long long>(t.result.calls), t.runs,
+              t.result.global_result.c_str(), t.result.local_result.c_str());
 }
 
 TEST(TuneKnownOptimum, TheMeanOverThreeInitialStatesFindsTheLqrGains) {
