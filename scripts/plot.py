@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Plot the CSV files written by the daectl example programs.
+"""Plot the CSV files written by the daectl example programs, and daectl's sweep databases and
+tuning histories.
 
 Every file is read by its columns; none is refused for its header.
 
@@ -12,6 +13,16 @@ Every file is read by its columns; none is refused for its header.
            unit of their name's suffix (_m, _rad, _s, _N, _Nm, _Nm2, _per_s, ...).
 Columns a schema does not know are plotted as well, in <stem>_other_columns.png.
 
+Studies (scripts/plot_studies.py; a folder stands for the sweep.sqlite or tune.sqlite in it):
+  sweep    DIR/sweep.sqlite of daectl sweep, or its DIR/variants.csv: the empirical CDF of every
+           metric over the ok variants (<name>_cdf.png, _cdf_solver.png), every metric against
+           each varied key (<name>_scatter_<key>.png), the worst variants of DIR/worst/ drawn
+           with the figures below (<name>_worst_*.png); <name> is the folder's name. Two or more
+           sweeps also go on shared axes: <a>_vs_<b>_cdf.png, ... (docs/sweeps.md, "Plots")
+  tuning   DIR/tune.sqlite of daectl tune, or its DIR/history.csv: <name>_convergence.png (the
+           objective of each evaluation, feasible / infeasible / failed, and the best feasible
+           one so far, the stages shaded) and <name>_gains.png (docs/tuning.md, "Plots")
+
 The runs of one program are drawn on shared axes, named in the legend: the files
 <program>_<run>.csv of the runs that <program>_metrics.csv lists (delta_compare: backstepping and
 DSC-SMC; pkm_compare: its three controllers; arm_force_position: its variants). For each
@@ -23,8 +34,10 @@ or _forces.png, _constraints.png, _metrics.png for the performance metrics, _sol
 IDA counters and the wall time per sample; docs/examples.md, "Plots", lists them).
 Units: docs/examples.md ("Delta CSV columns", "Metrics").
 
-Exit status: 0 on success, 1 if any file could not be read or plotted (or, with --strict, a
-figure lacks a title, an axis label with its unit or a legend), 2 on bad arguments.
+Exit status: 0 on success, 1 if any file could not be read or plotted (e.g. an SQLite file that
+is not a sweep or tuning database, or one without its tables: the message names the file; or,
+with --strict, a figure lacks a title, an axis label with its unit or a legend), 2 on bad
+arguments.
 """
 
 import argparse
@@ -376,8 +389,13 @@ class Figure:
         top = self.fig._suptitle.get_window_extent(renderer).y0 / height_px - 0.01
         if len(shared) > 1 or (shared and self.legend == "figure" and len(self.used) > 1):
             ncol = min(len(shared), max(1, int(self.size[0] // 2.3)))
-            legend = self.fig.legend(list(shared.values()), list(shared.keys()), loc="upper center", ncol=ncol,
-                                     fontsize="small", frameon=False, bbox_to_anchor=(0.5, top))
+            while True:  # fewer columns until the legend fits the figure's width (long labels)
+                legend = self.fig.legend(list(shared.values()), list(shared.keys()), loc="upper center", ncol=ncol,
+                                         fontsize="small", frameon=False, bbox_to_anchor=(0.5, top))
+                if ncol == 1 or legend.get_window_extent(renderer).width <= 0.98 * self.fig.get_figwidth() * self.fig.dpi:
+                    break
+                legend.remove()
+                ncol -= 1
             top = legend.get_window_extent(renderer).y0 / height_px - 0.005
         for r in range(nrows):
             for c in range(ncols):
@@ -1171,12 +1189,15 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog="plot.py",
         description="Plot daectl example CSV output (Delta robot, arm on a wall, slider PKM, "
-                    "metrics, or any CSV by its columns) into PNG files.",
+                    "metrics, or any CSV by its columns), sweep databases and tuning histories "
+                    "into PNG files.",
         epilog=__doc__.split("\n\n", 1)[1],
         formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("csv", nargs="+", metavar="CSV", help="CSV file(s) written by an example")
+    parser.add_argument("csv", nargs="+", metavar="FILE",
+                        help="CSV file(s) written by an example or daectl run; sweep.sqlite, variants.csv, "
+                             "tune.sqlite, history.csv, or a folder holding sweep.sqlite or tune.sqlite")
     parser.add_argument("--out", metavar="DIR", default=None,
-                        help="directory for the PNG files (default: next to each CSV)")
+                        help="directory for the PNG files (default: next to each input)")
     parser.add_argument("--transient", metavar="S", type=float, default=None,
                         help="zoomed panels start at this time [s] (default: 1 s, the programs' "
                              "--transient)")
@@ -1192,16 +1213,39 @@ def main(argv=None):
 
     import matplotlib
     matplotlib.use("Agg")
+    # Sweep databases and tuning histories are drawn by scripts/plot_studies.py, which uses this
+    # module's figures: make it find this module as `plot` when this file runs as a script.
+    sys.modules.setdefault("plot", sys.modules[__name__])
+    import plot_studies
 
     failures = 0
-    tables = []
+    tables, sweeps, tunings = [], [], []
     for path in args.csv:
         try:
-            tables.append(read_csv(path))
+            resolved, kind = plot_studies.resolve_input(path)
+            if kind in ("sweep_db", "sweep_csv"):
+                sweeps.append(plot_studies.load_sweep(resolved, kind))
+            elif kind in ("tune_db", "tune_csv"):
+                tunings.append(plot_studies.load_tuning(resolved, kind))
+            else:
+                tables.append(read_csv(resolved))
         except PlotError as e:
             print(f"plot.py: error: {path}: {e}", file=sys.stderr)
             failures += 1
     problems = []
+    for study in sweeps + tunings:
+        try:
+            written = plot_studies.plot_study(study, args.out, args.transient, problems)
+        except PlotError as e:
+            print(f"plot.py: error: {study.path}: {e}", file=sys.stderr)
+            failures += 1
+            continue
+        print(f"plot.py: {study.name} ({plot_studies.describe(study)}) -> {len(written)} PNG: "
+              f"{', '.join(os.path.basename(w) for w in written)}")
+    if len(sweeps) > 1:  # several sweeps: also on shared axes
+        written = plot_studies.plot_comparison(sweeps, args.out, problems)
+        print(f"plot.py: {plot_studies.compare_name(sweeps)} (the {len(sweeps)} sweeps on shared axes) -> "
+              f"{len(written)} PNG: {', '.join(os.path.basename(w) for w in written)}")
     for program in group_programs(tables):
         try:
             written = plot_program(program, args.out, args.transient, problems)
