@@ -1216,6 +1216,7 @@ def main(argv=None):
     # Sweep databases and tuning histories are drawn by scripts/plot_studies.py, which uses this
     # module's figures: make it find this module as `plot` when this file runs as a script.
     sys.modules.setdefault("plot", sys.modules[__name__])
+    sys.dont_write_bytecode = True  # no scripts/__pycache__ in the source tree
     import plot_studies
 
     failures = 0
