@@ -369,5 +369,22 @@ if(TARGET daectl_cli)
   add_subdirectory(harness)
 endif()
 
+# scripts/plot.py on sweep databases and tuning histories (docs/sweeps.md and docs/tuning.md,
+# "Plots"): this build's daectl runs two small sweeps (one with failed variants) and two small
+# tunings (one with infeasible and failed evaluations), plot.py --strict draws them alone and the
+# sweeps on shared axes, and every expected PNG must exist and be a real figure; inputs that are
+# not a sweep or tuning database are refused naming the file (exit 1). Skipped when no python3
+# has matplotlib and numpy.
+if(TARGET daectl_sweep AND TARGET daectl_tune)
+  add_test(NAME example.plot_py_studies_strict
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/regression/plot_studies.sh" "${CMAKE_BINARY_DIR}/regression/plot_studies"
+            "${PROJECT_SOURCE_DIR}" $<TARGET_FILE:daectl_cli>)
+  set_tests_properties(example.plot_py_studies_strict PROPERTIES LABELS example TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
+add_test(NAME example.plot_py_bad_database
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/regression/plot_bad_database.sh" "${CMAKE_BINARY_DIR}/regression/plot_bad_database"
+          "${PROJECT_SOURCE_DIR}")
+set_tests_properties(example.plot_py_bad_database PROPERTIES LABELS example TIMEOUT 120 SKIP_RETURN_CODE 77)
+
 # --- documentation: dangling references, machine paths (tests/docs, cmake -P only) -----------
 add_subdirectory(docs)
