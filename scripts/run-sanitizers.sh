@@ -3,11 +3,11 @@
 # separate build folder; UBSan aborts on the first report) and runs them with ctest.
 #   scripts/run-sanitizers.sh [--ci]     what .ci/run runs: the unit tests (RBF file reader, CSV
 #                                        writer, models, laws, with Eigen's assertions on), the
+#                                        sim tests (IDA adapter, closed loops, user models), the
 #                                        daectl program and the example programs with their tests
 #                                        (scenario loader, sweeps, RBF network files, CSV output,
-#                                        signals), without the sim tests and the MPI sweeps
-#   scripts/run-sanitizers.sh --all      everything ctest runs (the sim tests too; about 50 min
-#                                        on 2 cores)
+#                                        signals); not the MPI sweeps nor the allocation tests
+#   scripts/run-sanitizers.sh --all      everything ctest runs, those two too
 #   scripts/run-sanitizers.sh --self-test  proves the job can fail: builds the fixture of
 #                                        tests/fuzz/self_test/sanitizer with the same compiler,
 #                                        flags and options as the build above and succeeds only if
@@ -107,12 +107,12 @@ case "$mode" in
     selection=(-E '^(header_self_containment|consumer|consumer_add_subdirectory|docs\.api_reference)$')
     ;;
   ci)
-    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}" daectl_unit_tests
+    cmake --build "$build_dir" -j "$jobs" --target "${programs[@]}" daectl_unit_tests daectl_sim_tests
     # Not the MPI sweeps: OpenMPI itself is not built with the sanitizers (its start-up
     # allocations would be LeakSanitizer's to judge); its use is checked by the Release tests.
-    # Not the sim tests: their time is in SUNDIALS, which is not instrumented, and their build
-    # does not fit CI's 30 minutes (docs/testing.md, "Sanitizers: why clang").
-    selection=(-R '^(unit|harness|example)\.' -E 'mpi')
+    # Not the allocation tests: they run the laws and loops that the unit and sim tests run
+    # here, and what they add, counting heap calls, the Release build checks.
+    selection=(-R '^(unit|sim|harness|example)\.' -E 'mpi')
     ;;
 esac
 
