@@ -1,6 +1,11 @@
 # Every benchmarks/*.cpp becomes an executable of the same name (build/benchmarks/<name>), linking
 # daectl::sim and Google Benchmark (libbenchmark-dev). Each file provides its own BENCHMARK_MAIN().
 # Skipped with a message when Google Benchmark is not installed.
+#
+# Not part of the default build (EXCLUDE_FROM_ALL): they are measurements, not tests, and cost
+# about a sixth of a clean build's compile time (docs/testing.md, "Build time"). Build them all
+# with `cmake --build build --target daectl_benchmarks`; scripts/run-benchmarks.sh builds and
+# runs them, and CI builds them and runs each benchmark once (`--smoke`).
 file(GLOB DAECTL_BENCHMARK_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 list(SORT DAECTL_BENCHMARK_SOURCES)
 if(NOT DAECTL_BENCHMARK_SOURCES)
@@ -24,9 +29,11 @@ if(NOT DAECTL_BENCH_ARM_MAX_LINKS MATCHES "^(8|16)$")
   message(FATAL_ERROR "DAECTL_BENCH_ARM_MAX_LINKS must be 8 or 16, not '${DAECTL_BENCH_ARM_MAX_LINKS}'")
 endif()
 
+add_custom_target(daectl_benchmarks)
 foreach(_src IN LISTS DAECTL_BENCHMARK_SOURCES)
   get_filename_component(_name "${_src}" NAME_WE)
-  add_executable(${_name} "${_src}")
+  add_executable(${_name} EXCLUDE_FROM_ALL "${_src}")
+  add_dependencies(daectl_benchmarks ${_name})
   target_link_libraries(${_name} PRIVATE daectl::sim benchmark::benchmark daectl_warnings)
   # The user models and the plain-IDA baseline of tests/ (tests/models, tests/support).
   target_include_directories(${_name} PRIVATE "${PROJECT_SOURCE_DIR}")
