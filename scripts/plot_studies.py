@@ -473,10 +473,11 @@ def panel_cdf(ax, sweeps, metric, colors, several):
         if nan:
             notes.append(f"{prefix}{nan} of {n_ok} NaN ({nan_meaning(metric)}); the other {finite.size}:")
             prefix = "  "
+        fmt = (lambda v, u="": f"{v:.6g}") if P.is_counter(metric) else _fmt  # counts written out
         if finite[0] == finite[-1]:
-            stats = f"{prefix}all{'' if nan else ' ' + str(finite.size)}: {_fmt(finite[0], shown)}"
+            stats = f"{prefix}all{'' if nan else ' ' + str(finite.size)}: {fmt(finite[0], shown)}"
         else:
-            stats = f"{prefix}median {_fmt(p50)}, p95 {_fmt(p95)}, max {_fmt(finite[-1])} (variant {worst})"
+            stats = f"{prefix}median {fmt(p50)}, p95 {fmt(p95)}, max {fmt(finite[-1])} (variant {worst})"
         notes.append(stats)
     ax.axhline(0.95, color="0.45", ls=":", lw=1.0, label="95 % of the ok variants")
     ax.set_ylim(-0.02, 1.04)
