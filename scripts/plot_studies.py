@@ -527,6 +527,7 @@ def panel_scatter(ax, sweeps, key, metric, colors, several, key_log):
         if nan.any():
             ax.plot(x[nan], np.ones(nan.sum()), "^", ls="", ms=5, color=color, mfc="none", transform=ax.get_xaxis_transform(),
                     clip_on=False, label=(f"{s.label}: " if several else "") + "NaN metric (e.g. never settled), at the top")
+    ax.margins(y=0.1)  # room between the lowest point and the failed variants' x on the axis
     if log:
         ax.set_yscale("log")
         log_ticks(ax, "y")
