@@ -19,6 +19,18 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 include("${PROJECT_SOURCE_DIR}/cmake/precompiled_headers.cmake")
 
+# daectl_compile_tests_at_o1(<target>): test code is compiled -O1 in the optimised build types
+# instead of their -O3/-O2 (docs/testing.md, "Build time"). It checks results and laws, not
+# speed, and -O1 costs 20 % less compile time (tests/sim/test_user_models.cpp: 37 s at -O3,
+# 33 s at -O2, 29 s at -O1); what it computes is the same, since no level reassociates floating
+# point (no -ffast-math) and the x86-64 baseline has no FMA to contract into. The library's own
+# programs (src/, examples/) and the benchmarks keep the build type's level.
+function(daectl_compile_tests_at_o1 target)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo,MinSizeRel>:-O1>)
+  endif()
+endfunction()
+
 # daectl_add_test_binary(<name> PREFIX <p> LABEL <l> LINK <targets...> SOURCES <files...>)
 function(daectl_add_test_binary name)
   cmake_parse_arguments(PARSE_ARGV 1 ARG "" "PREFIX;LABEL" "LINK;SOURCES")
@@ -26,6 +38,7 @@ function(daectl_add_test_binary name)
   target_link_libraries(${name} PRIVATE ${ARG_LINK} GTest::gmock GTest::gtest_main daectl_warnings)
   target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}")
   target_compile_definitions(${name} PRIVATE DAECTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  daectl_compile_tests_at_o1(${name})
   daectl_precompile_headers(${name} GTEST)
   gtest_discover_tests(${name}
     TEST_PREFIX "${ARG_PREFIX}."

@@ -140,6 +140,7 @@ endif()
 # refused with messages naming a line or a key; a sample through daectl exits 2 with no output.
 add_executable(daectl_scenario_fuzz scenario_fuzz.cpp)
 target_link_libraries(daectl_scenario_fuzz PRIVATE daectl_scenario daectl_warnings)
+daectl_compile_tests_at_o1(daectl_scenario_fuzz)
 add_test(NAME harness.scenario_fuzz
   COMMAND daectl_scenario_fuzz ${_scenarios} ${_daectl} ${CMAKE_BINARY_DIR}/harness/fuzz)
 set_tests_properties(harness.scenario_fuzz PROPERTIES LABELS harness TIMEOUT 120)
@@ -272,6 +273,7 @@ if(TARGET daectl_sweep)
   set(_sweeps "${CMAKE_CURRENT_SOURCE_DIR}/data/sweeps")
   add_executable(daectl_sweep_unit_test sweep_sampler_test.cpp sweep_engine_test.cpp)
   target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_sweep GTest::gtest_main daectl_warnings)
+  daectl_compile_tests_at_o1(daectl_sweep_unit_test)
   add_test(NAME harness.sweep_unit COMMAND daectl_sweep_unit_test)
   set(_sweep_tests harness.sweep_unit)
 
