@@ -12,6 +12,7 @@
 #include <benchmark/benchmark.h>
 
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/approximation/rbf_training.hpp"
 #include "daectl/models/slider_pm3.hpp"
 

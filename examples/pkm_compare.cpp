@@ -24,6 +24,7 @@
 #include "daectl/approximation/rbf_text_format.hpp"
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
 #include "daectl/io/metrics_table.hpp"
 #include "daectl/trajectories/pkm_paths.hpp"

@@ -8,6 +8,7 @@
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/dsc_smc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/controllers/pkm_law_terms.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
 #include "daectl/controllers/sampled_force_sensor.hpp"

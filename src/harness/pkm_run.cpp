@@ -16,6 +16,7 @@
 #include "daectl/approximation/rbf_text_format.hpp"
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
 #include "daectl/core/status.hpp"
 #include "daectl/core/validation.hpp"

@@ -5,6 +5,7 @@
 
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
 #include "daectl/sim/closed_loop.hpp"
 #include "daectl/trajectories/pkm_paths.hpp"

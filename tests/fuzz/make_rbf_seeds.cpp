@@ -13,6 +13,7 @@
 #include "daectl/approximation/rbf_text_format.hpp"
 #include "daectl/approximation/rbf_training.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/models/slider_pm3.hpp"
 
 namespace {

@@ -16,6 +16,7 @@
 
 #include "daectl/controllers/decoupled_ntsmc.hpp"
 #include "daectl/controllers/pkm_compensator.hpp"
+#include "daectl/controllers/pkm_compensator_training.hpp"
 #include "daectl/controllers/pkm_smc.hpp"
 #include "daectl/models/slider_pm3.hpp"
 #include "daectl/sim/closed_loop.hpp"
