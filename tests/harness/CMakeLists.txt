@@ -264,6 +264,7 @@ set_tests_properties(${_pkm_tests} PROPERTIES LABELS harness TIMEOUT 120)
 #   harness.sweep_lock              a second sweep on a running one's folder refuses; SIGTERM keeps the finished
 #   harness.sweep_failed_variant    failing variants recorded with reason and time, the others complete, exit 1
 #   harness.sweep_changed_spec      the same command again runs nothing; another spec on the folder is refused
+#   harness.sweep_busy_reader       an sqlite3 reader holds sweep.sqlite as daectl opens it: daectl waits, then runs
 #   harness.sweep_outputs           summary, --export-csv, worst variants, `--variant K --resolved` = daectl run
 #   harness.sweep_worst_metric      a misspelt worst_metrics name stops the sweep early (exit 2); the fix resumes
 #   harness.sweep_example_spec.*    scenarios/sweeps/delta_*_mass_mismatch.toml load; their variants resolve
@@ -321,6 +322,13 @@ if(TARGET daectl_sweep)
         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/sweep_${_test}.sh" ${_daectl} ${_sweeps}/${_spec}.toml ${_sweep_out}/${_test})
       list(APPEND _sweep_tests ${_name})
     endforeach()
+    # A reader (sqlite3, a plot script) holding DIR/sweep.sqlite when daectl opens it to resume:
+    # daectl waits for it instead of failing with "database is locked" (db_busy_reader.sh).
+    # daectl tune creates its database afresh, so no reader can hold it beforehand; it has the
+    # same busy timeout (src/tune/history_database.cpp) for one that opens it in the first moment.
+    add_test(NAME harness.sweep_busy_reader
+      COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/db_busy_reader.sh" ${_daectl} sweep ${_sweeps}/small.toml ${_sweep_out}/busy_reader)
+    list(APPEND _sweep_tests harness.sweep_busy_reader)
     # Under MPI (DAECTL_WITH_MPI, src/CMakeLists.txt): the same databases from 1 and 2 worker
     # ranks, and a resume after rank 0 is killed. CI runs as root on 2 cores: OpenMPI needs
     # --allow-run-as-root and --oversubscribe (3 ranks on 2 slots).
