@@ -401,6 +401,8 @@ set_tests_properties(${_determinism_tests} harness.disk_full PROPERTIES LABELS h
 #   harness.tune_infeasible      bounds with no feasible gain set: exit 1 and the message; the history kept
 #   harness.tune_unknown_metric  a misspelt objective metric: exit 2 naming it and listing the metrics
 #   harness.tune_interrupt       SIGINT / SIGTERM mid-tuning: exit 130 / 143, the finished evaluations kept
+#   harness.tune_example_spec.*  scenarios/tuning/*.toml load and resolve (one evaluation on one short plant);
+#                                the PKM study's SMC-baseline sweep has its training plants
 if(TARGET daectl_tune)
   target_sources(daectl_sweep_unit_test PRIVATE tune_optimiser_test.cpp tune_known_optimum_test.cpp)
   target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_tune daectl::sim)
@@ -429,6 +431,16 @@ if(TARGET daectl_tune)
       COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_${_test}.sh" ${_daectl} ${_tune_data} ${_tune_out}/${_test})
     list(APPEND _tune_tests harness.tune_${_test})
   endforeach()
+  # The shipped tuning specs (scenarios/tuning/) load and resolve: a one-evaluation trial on one
+  # short plant (tune_example_spec.sh), not the study; the PKM's SMC-baseline sweep draws the same plants.
+  add_test(NAME harness.tune_example_spec.delta_dsc_smc_worst_case
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_example_spec.sh" ${_daectl}
+            ${_scenarios}/tuning/delta_dsc_smc_worst_case.toml ${_tune_out}/example_spec_delta "duration_s=0.2 metrics.transient_s=0.1")
+  add_test(NAME harness.tune_example_spec.pkm_dntsmc_circle
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_example_spec.sh" ${_daectl}
+            ${_scenarios}/tuning/pkm_dntsmc_circle.toml ${_tune_out}/example_spec_pkm "duration_s=0.2 metrics.transient_s=0.1"
+            ${_scenarios}/tuning/pkm_smc_rbf_circle_plants.toml)
+  list(APPEND _tune_tests harness.tune_example_spec.delta_dsc_smc_worst_case harness.tune_example_spec.pkm_dntsmc_circle)
   set_tests_properties(${_tune_tests} PROPERTIES LABELS harness TIMEOUT 120)
 else()
   # Without NLopt `daectl tune` exists and says what is missing (exit 2).
