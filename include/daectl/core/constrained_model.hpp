@@ -235,6 +235,22 @@ Matrix<typename M::Scalar, M::kNumConstraints, M::kNumCoordinates> constraint_fo
   }
 }
 
+/// B(q) u, the inputs' generalized force, in the model's scalar (`u` is cast to it). Zero for a
+/// passive model (nu = 0): there Eigen's product of an n×0 matrix by a 0-vector offsets a null
+/// pointer, undefined behaviour that UBSan reports, so every B(q) u of the simulator is formed here.
+template <ConstrainedModel M, class Input>
+Vector<typename M::Scalar, M::kNumCoordinates> input_force(const M& model, const ModelCoordinates<M>& q, const Input& u) {
+  using T = typename M::Scalar;
+  if constexpr (M::kNumInputs > 0) {
+    return Matrix<T, M::kNumCoordinates, M::kNumInputs>(model.input_matrix(q)) * u.template cast<T>();
+  } else {
+    (void)model;
+    (void)q;
+    (void)u;
+    return Vector<T, M::kNumCoordinates>::Zero();
+  }
+}
+
 // ---- readable diagnostics ----------------------------------------------------------------------
 namespace detail {
 template <class>

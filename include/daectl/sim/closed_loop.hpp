@@ -203,18 +203,6 @@ constexpr RestartPolicy effective_restart_policy(RestartPolicy requested) noexce
 
 namespace detail {
 
-/// B(q) u, the inputs' generalized force; zero for a passive model (nu = 0), where Eigen's
-/// product of an n×0 matrix by a 0-vector would offset a null pointer (undefined behaviour).
-template <class Model, class Input>
-Vector<double, Model::kNumCoordinates> input_force(const Model& plant, const Vector<double, Model::kNumCoordinates>& q,
-                                                   const Input& u) {
-  if constexpr (Model::kNumInputs > 0) {
-    return plant.input_matrix(q) * u;
-  } else {
-    return Vector<double, Model::kNumCoordinates>::Zero();
-  }
-}
-
 /// Projects (q0, v0) onto the constraints at t0, records the distance in `result` and refuses a
 /// start farther than `settings.max_initial_projection` (relative to the entry scales).
 template <class Model>
@@ -694,7 +682,7 @@ class ClosedLoop {
       const bool converged = solve_multiplier_loop(meas.lambda, [&](const Vector<double, m>& trial) {
         typename System::Measurement mt = meas;
         mt.lambda = trial;
-        const Coordinates f = detail::input_force(plant_, q, compute_control(controller_, tk, mt, xc, r).u) + d_now;
+        const Coordinates f = daectl::input_force(plant_, q, compute_control(controller_, tk, mt, xc, r).u) + d_now;
         return Vector<double, m>(kkt.solve(plant_, q, v, f).template tail<m>());
       });
       if (!converged || !kkt.ok) {
@@ -716,10 +704,10 @@ class ClosedLoop {
       detail::shift_history_across_jump(
           e.stepper, plant_, tk,
           [&](const Coordinates& qq, const Coordinates&, double tt) {
-            return (detail::input_force(plant_, qq, u_before) + d_before + disturbances_.smooth(tt)).eval();
+            return (daectl::input_force(plant_, qq, u_before) + d_before + disturbances_.smooth(tt)).eval();
           },
           [&](const Coordinates& qq, const Coordinates&, double tt) {
-            return (detail::input_force(plant_, qq, u_after) + d_after + disturbances_.smooth(tt)).eval();
+            return (daectl::input_force(plant_, qq, u_after) + d_after + disturbances_.smooth(tt)).eval();
           });
     }
     if (k == 0) {
@@ -819,7 +807,7 @@ class ClosedLoop {
             typename System::StateVector yy = y_now;
             yy.template segment<n>(System::kQ) = qq;
             yy.template segment<n>(System::kV) = vv;
-            return (detail::input_force(plant_, qq, sys.input(tt, yy).u) + d_held + disturbances_.smooth(tt)).eval();
+            return (daectl::input_force(plant_, qq, sys.input(tt, yy).u) + d_held + disturbances_.smooth(tt)).eval();
           };
         };
         detail::shift_history_across_jump(e.stepper, plant_, tk, force_with(d_before), force_with(d_after));

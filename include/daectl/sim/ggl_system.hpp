@@ -473,9 +473,7 @@ class GglSystem {
     const Matrix<T, n, n> mass = model.mass_matrix(q);
     const Vector<T, n> bias = daectl::bias_forces(model, q, v, t);
     Vector<T, n> rv = mass * vdot + bias - d.template cast<T>();
-    // Without inputs (a passive model) B u is skipped: Eigen's product of an n×0 by a 0-vector
-    // offsets a null pointer (undefined behaviour that UBSan reports).
-    if constexpr (nu > 0) rv -= Matrix<T, n, nu>(model.input_matrix(q)) * u.template cast<T>();
+    rv -= daectl::input_force(model, q, u);
     Vector<T, n> rq = qdot - v;
     if constexpr (m > 0) {
       const Vector<T, m> lambda = y_full.template segment<m>(kLambda);
@@ -508,7 +506,7 @@ class GglSystem {
     // ∂/∂q of everything in r_v (and of Gᵀμ, G v) in one pass.
     const Matrix<AD, n, n> mass_ad = adm.mass_matrix(q_ad);
     Vector<AD, n> rv_ad = mass_ad * vdot.template cast<AD>() + daectl::bias_forces(adm, q_ad, v_ad, t);
-    if constexpr (nu > 0) rv_ad -= adm.input_matrix(q_ad) * u.template cast<AD>();
+    rv_ad -= daectl::input_force(adm, q_ad, u);
     jac.setZero();
     for (int i = 0; i < n; ++i) jac.template block<1, n>(kV + i, kQ) = rv_ad(i).derivatives().transpose();
     Matrix<double, n, n> mass;
