@@ -440,7 +440,12 @@ if(TARGET daectl_tune)
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_example_spec.sh" ${_daectl}
             ${_scenarios}/tuning/pkm_dntsmc_circle.toml ${_tune_out}/example_spec_pkm "duration_s=0.2 metrics.transient_s=0.1"
             ${_scenarios}/tuning/pkm_smc_rbf_circle_plants.toml)
-  list(APPEND _tune_tests harness.tune_example_spec.delta_dsc_smc_worst_case harness.tune_example_spec.pkm_dntsmc_circle)
+  add_test(NAME harness.tune_example_spec.arm_sampled_force
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/tune_example_spec.sh" ${_daectl}
+            ${_scenarios}/tuning/arm_sampled_force.toml ${_tune_out}/example_spec_arm "duration_s=0.2 metrics.transient_s=0.1 metrics.torque_jump_from_s=0.1"
+            - 1)  # its default gains (Set S's k_sigma = 1000) are infeasible: the study's point
+  list(APPEND _tune_tests harness.tune_example_spec.delta_dsc_smc_worst_case harness.tune_example_spec.pkm_dntsmc_circle
+       harness.tune_example_spec.arm_sampled_force)
   set_tests_properties(${_tune_tests} PROPERTIES LABELS harness TIMEOUT 120)
 else()
   # Without NLopt `daectl tune` exists and says what is missing (exit 2).

@@ -6,10 +6,14 @@
 # history. Optionally a sweep spec whose [sweep] table must be the tuning's (the same plants; the
 # PKM study measures its constraint limits on them): its [sweep] lines equal the tuning's, and its
 # variant 0 is the tuning's training plant 0.
-#   tune_example_spec.sh DAECTL SPEC OUT_DIR SETS [PLANTS_SWEEP_SPEC]
+# A spec whose default gains are infeasible by design (the arm's: the study's point is that they
+# limit-cycle) passes EXPECT_EXIT = 1: the trial then must end with "no feasible gain set" and the
+# history, without a tuned.toml.
+#   tune_example_spec.sh DAECTL SPEC OUT_DIR SETS [PLANTS_SWEEP_SPEC|-] [EXPECT_EXIT]
 #     SETS: "key=value key=value ..." --set overrides that shorten the trial's runs
 set -u
-daectl="$1" spec="$2" out="$3" sets="$4" plants="${5:-}"
+daectl="$1" spec="$2" out="$3" sets="$4" plants="${5:-}" expect="${6:-0}"
+[ "$plants" = "-" ] && plants=""
 fail() { echo "FAIL: $*"; for f in "$out"/*.log; do echo "--- $f"; cat "$f"; done; exit 1; }
 rm -rf "$out"
 mkdir -p "$out"
@@ -17,9 +21,15 @@ args=(--set tune.budget=1 --set sweep.samples=1 --set tune.validation_samples=1)
 for s in $sets; do args+=(--set "$s"); done
 "$daectl" tune "$spec" --out "$out/t" --threads 1 "${args[@]}" >"$out/tune.log" 2>&1
 rc=$?
-[ $rc -eq 0 ] || fail "daectl tune (one evaluation): exit $rc, expected 0"
-for f in tuned.toml tune.sqlite history.csv validation.csv; do [ -s "$out/t/$f" ] || fail "no $f"; done
-"$daectl" check "$out/t/tuned.toml" >"$out/check.log" 2>&1 || fail "daectl check tuned.toml: exit $?"
+[ $rc -eq "$expect" ] || fail "daectl tune (one evaluation): exit $rc, expected $expect"
+if [ "$expect" -eq 0 ]; then
+  for f in tuned.toml tune.sqlite history.csv validation.csv; do [ -s "$out/t/$f" ] || fail "no $f"; done
+  "$daectl" check "$out/t/tuned.toml" >"$out/check.log" 2>&1 || fail "daectl check tuned.toml: exit $?"
+else
+  grep -q "no feasible gain set" "$out/tune.log" || fail "exit $rc without 'no feasible gain set'"
+  for f in tune.sqlite history.csv; do [ -s "$out/t/$f" ] || fail "no $f"; done
+  [ ! -e "$out/t/tuned.toml" ] || fail "a tuned.toml although no gain set is feasible"
+fi
 header=$(head -1 "$out/t/history.csv")
 gains=$(awk '/^\[tune\.gains\]/ { on = 1; next } /^\[/ { on = 0 } on && /^"/ { split($0, a, "\""); print a[2] }' "$spec")
 [ -n "$gains" ] || fail "no [tune.gains] entries found in $spec"
