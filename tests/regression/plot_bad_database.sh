@@ -6,17 +6,7 @@
 # Exit status 77 (ctest: skipped) when no python3 with matplotlib and numpy is installed.
 set -u
 out=$1 repo=$2
-python=""
-for candidate in python3 /usr/bin/python3 /usr/local/bin/python3; do
-  if command -v "$candidate" >/dev/null 2>&1 && "$candidate" -c 'import matplotlib, numpy, sqlite3' >/dev/null 2>&1; then
-    python=$candidate
-    break
-  fi
-done
-if [[ -z "$python" ]]; then
-  echo "plot_bad_database: no python3 with matplotlib and numpy: skipped"
-  exit 77
-fi
+. "$(dirname "${BASH_SOURCE[0]}")/plot_python.sh" plot_bad_database
 rm -rf "$out"
 mkdir -p "$out"
 fail() { echo "FAIL: $*"; exit 1; }

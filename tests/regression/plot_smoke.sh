@@ -6,17 +6,7 @@
 # Exit status 77 (ctest: skipped) when no python3 with matplotlib and numpy is installed.
 set -euo pipefail
 out=$1 repo=$2
-python=""
-for candidate in python3 /usr/bin/python3 /usr/local/bin/python3; do
-  if command -v "$candidate" >/dev/null 2>&1 && "$candidate" -c 'import matplotlib, numpy' >/dev/null 2>&1; then
-    python=$candidate
-    break
-  fi
-done
-if [[ -z "$python" ]]; then
-  echo "plot_smoke: no python3 with matplotlib and numpy (apt-get install python3-matplotlib python3-numpy): skipped"
-  exit 77
-fi
+. "$(dirname "${BASH_SOURCE[0]}")/plot_python.sh" plot_smoke
 rm -rf "$out"
 mkdir -p "$out"
 "$3" --duration 1.5 --torque-limit 30 --out "$out" >/dev/null
