@@ -275,7 +275,8 @@ if(TARGET daectl_sweep)
   add_executable(daectl_sweep_unit_test sweep_sampler_test.cpp sweep_engine_test.cpp)
   target_link_libraries(daectl_sweep_unit_test PRIVATE daectl_sweep GTest::gtest_main daectl_warnings)
   daectl_compile_tests_at_o1(daectl_sweep_unit_test)
-  add_test(NAME harness.sweep_unit COMMAND daectl_sweep_unit_test)
+  # The binary also holds the tuner's tests (below, harness.tune_unit); each ctest entry runs its own.
+  add_test(NAME harness.sweep_unit COMMAND daectl_sweep_unit_test --gtest_filter=-Tune*)
   set(_sweep_tests harness.sweep_unit)
 
   set(_sweep_bad_unknown_key_expect "bad_unknown_key\\.toml:9:1: sweep\\.vary\\.\"plant\\.masss\": unknown key 'plant\\.masss'")
